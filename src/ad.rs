@@ -14,7 +14,7 @@ use num_dual::{Derivative, DualSVec64, HyperDualSVec64};
 /// Inputs seeded per Jacobian pass.
 pub const JAC_CHUNK: usize = 8;
 /// Block size of Hessian passes.
-pub const HESS_CHUNK: usize = 4;
+pub const HESS_CHUNK: usize = 8;
 
 /// `f: Rⁿ → Rᵐ`, generic over the scalar.
 pub trait VectorFunction {

@@ -136,6 +136,8 @@ fn check_with(scheme: Scheme, free_time: bool, sparsity: SparsityDetection) {
         mesh: MeshSpec::Points(vec![0.0, 0.2, 0.5, 1.0]),
         scale_variables: false,
         sparsity,
+        // Three threads over 7 (or 4) points: uneven chunks exercise the parallel paths.
+        threads: 3,
     };
     let mut nlp = Collocation::new(Ocp::new(phase(free_time)), settings).unwrap();
     let x: Vec<f64> = (0..nlp.num_variables())

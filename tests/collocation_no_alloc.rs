@@ -37,7 +37,12 @@ fn evaluations_do_not_allocate() {
             .goal(Goal::effort(1.0, Exponent::Three).divided_by_displacement("q0"))
             .goal(Goal::periodicity(1.0, vec![Pair::same("q1")]))
             .goal(Goal::final_time(0.1));
-        let mut nlp = Collocation::new(Ocp::new(p), CollocationSettings::new(scheme, 10)).unwrap();
+        // One thread: spawning evaluation threads allocates by design.
+        let settings = CollocationSettings {
+            threads: 1,
+            ..CollocationSettings::new(scheme, 10)
+        };
+        let mut nlp = Collocation::new(Ocp::new(p), settings).unwrap();
         let n = nlp.num_variables();
         let x: Vec<f64> = (0..n).map(|i| 0.2 + 0.1 * (i as f64).sin()).collect();
         let lambda = vec![0.5; nlp.num_constraints()];

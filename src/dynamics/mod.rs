@@ -12,6 +12,7 @@
 
 pub mod cost;
 mod muscle_arm;
+pub mod musculoskeletal;
 mod systems;
 
 pub use muscle_arm::MuscleArm;

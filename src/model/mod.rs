@@ -6,6 +6,7 @@
 pub mod contact;
 pub mod function;
 pub mod import;
+mod loads;
 pub mod muscle;
 pub mod skeleton;
 mod system;

@@ -145,29 +145,10 @@ impl Model {
     /// `−rᵀv`; use [`Model::moment_arms`]).
     pub fn muscle_lengths_and_speeds<T: Real>(&self, d: &mut ModelData<T>, q: &[T], v: &[T]) {
         self.skeleton.forward_velocities(&mut d.skeleton, q, v);
-        for (i, p) in self.paths.iter().enumerate() {
-            let MusclePath::Points(pp) = p else {
-                panic!("muscle_lengths_and_speeds: muscle {i} has a polynomial path");
-            };
-            let (mut l, mut s) = (T::zero(), T::zero());
-            let mut prev: Option<(Vector3<T>, Vector3<T>)> = None;
-            for pt in pp.points.iter().filter(|p| p.is_active(q)) {
-                let x = pt.position(&d.skeleton, q);
-                let xv = self.point_velocity(&d.skeleton, pt, q, v);
-                if let Some((y, yv)) = prev {
-                    let seg = x - y;
-                    let len = seg.norm();
-                    l += len;
-                    s += seg.dot(&(xv - yv)) / len;
-                }
-                prev = Some((x, xv));
-            }
-            d.lengths[i] = l;
-            d.speeds[i] = s;
-        }
+        self.path_lengths_and_speeds(d, q, v);
     }
 
-    fn point_velocity<T: Real>(
+    pub(crate) fn point_velocity<T: Real>(
         &self,
         d: &SkeletonData<T>,
         pt: &PathPoint,

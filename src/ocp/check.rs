@@ -52,6 +52,7 @@ struct Ctx<'a> {
     phase: &'a str,
     states: &'a [Variable],
     controls: &'a [Variable],
+    outputs: Vec<String>,
 }
 
 impl Ctx<'_> {
@@ -104,6 +105,9 @@ pub fn check_phase<D: PhaseDynamics, U: PhaseTerms>(
         phase: &phase.name,
         states: &phase.states,
         controls: &phase.controls,
+        outputs: (0..phase.dynamics.n_outputs())
+            .map(|i| phase.dynamics.output_name(i))
+            .collect(),
     };
     let mut c = CheckedPhase {
         name: phase.name.clone(),
@@ -230,6 +234,13 @@ fn resolve_goal(ctx: &Ctx, c: &mut CheckedPhase, g: &super::Goal) -> Result<(), 
             c.tracking
                 .push(tracking(ctx, goal, w, reference, states).map_err(bad)?);
         }
+        GoalKind::OutputTracking { reference, outputs } => {
+            if c.free_time() {
+                return Err(bad("output tracking needs a fixed time range".into()));
+            }
+            c.tracking
+                .push(output_tracking(ctx, goal, w, reference, outputs).map_err(bad)?);
+        }
         GoalKind::FinalTime => c.endpoint.push(EndpointTerm {
             goal,
             weight: w,
@@ -312,6 +323,40 @@ fn tracking(
     Ok(TrackingTerm {
         goal,
         states: out,
+        outputs: false,
+        reference: reference.clone(),
+    })
+}
+
+fn output_tracking(
+    ctx: &Ctx,
+    goal: usize,
+    w: f64,
+    reference: &Trajectory,
+    outputs: &[(String, String, f64)],
+) -> Result<TrackingTerm, String> {
+    if reference.time.is_empty() {
+        return Err("the reference table has no rows".into());
+    }
+    let mut out = Vec::new();
+    for (name, column, ci) in outputs {
+        let k = ctx.outputs.iter().position(|o| o == name).ok_or_else(|| {
+            format!(
+                "unknown model output '{name}' (outputs: {})",
+                ctx.outputs.join(", ")
+            )
+        })?;
+        let col = reference
+            .labels
+            .iter()
+            .position(|l| l == column)
+            .ok_or_else(|| format!("the reference table has no column '{column}'"))?;
+        out.push((k, col, w * ci));
+    }
+    Ok(TrackingTerm {
+        goal,
+        states: out,
+        outputs: true,
         reference: reference.clone(),
     })
 }

@@ -51,6 +51,16 @@ pub trait PhaseDynamics: Send + Sync {
     fn residual_name(&self, i: usize) -> String {
         format!("residual{i}")
     }
+    /// Number of named model outputs available to output-tracking goals.
+    fn n_outputs(&self) -> usize {
+        0
+    }
+    /// Name of output `i`.
+    fn output_name(&self, i: usize) -> String {
+        format!("output{i}")
+    }
+    /// Outputs `y(x, u, p)` into `out` (len `n_outputs`).
+    fn outputs<T: Real>(&self, _x: &[T], _u: &[T], _p: &[T], _out: &mut [T]) {}
     /// `ẋ = f(x, u, p)` into `xdot` (len `nx`).
     fn xdot<T: Real>(&self, x: &[T], u: &[T], p: &[T], xdot: &mut [T]);
     /// Implicit residuals `F(x, ẋ, u, p)` into `r` (len `n_residual`).

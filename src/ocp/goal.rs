@@ -8,6 +8,8 @@
 //! * [`GoalKind::StateTracking`]: `w ∫ Σ_i c_i (x_i(t) − r_i(t))² dt` for a reference table
 //!   `r` (a [`Trajectory`], linearly interpolated at each collocation time; the phase's time
 //!   range must be fixed);
+//! * [`GoalKind::OutputTracking`]: `w ∫ Σ_k c_k (y_k − r_k(t))² dt` for model outputs `y`
+//!   (contact-force tracking: GRF of a foot's spheres vs measured GRF columns);
 //! * [`GoalKind::FinalTime`]: `w t_f`;
 //! * [`GoalKind::Periodicity`]: `w Σ (v_i(t_0) − s v_j(t_f))²` over pairs of states or
 //!   controls (`i → j`, sign `s`; left/right symmetry maps `hip_r` to `hip_l`).
@@ -78,6 +80,14 @@ pub enum GoalKind {
         /// States and their weights; empty = every state found in the table, weight 1.
         states: Vec<(String, f64)>,
     },
+    /// `∫ Σ_k c_k (y_k(x, u) − r_k(t))²` over named model outputs `y_k`
+    /// ([`super::PhaseDynamics::outputs`], e.g. contact forces) against reference columns.
+    OutputTracking {
+        /// Reference table (SI units).
+        reference: Trajectory,
+        /// `(output name, reference column label, weight c_k)`.
+        outputs: Vec<(String, String, f64)>,
+    },
     /// `t_f`.
     FinalTime,
     /// `Σ (v_i(t_0) − s v_j(t_f))²`.
@@ -120,6 +130,18 @@ impl Goal {
                 reference,
                 states: Vec::new(),
             },
+        }
+    }
+    /// `w ∫ Σ_k c_k (y_k − r_k(t))² dt` over `(output, column, c_k)` triples.
+    pub fn output_tracking(
+        weight: f64,
+        reference: Trajectory,
+        outputs: Vec<(String, String, f64)>,
+    ) -> Self {
+        Self {
+            name: "output_tracking".into(),
+            weight,
+            kind: GoalKind::OutputTracking { reference, outputs },
         }
     }
     /// `w t_f`.

@@ -47,8 +47,10 @@ pub struct EffortTerm {
 pub struct TrackingTerm {
     /// Index of the goal in the reported list.
     pub goal: usize,
-    /// `(state, column of the reference, weight·c_i)`.
+    /// `(state, column of the reference, weight·c_i)`; output indices when `outputs`.
     pub states: Vec<(usize, usize, f64)>,
+    /// The tracked quantities are model outputs ([`super::PhaseDynamics::outputs`]).
+    pub outputs: bool,
     /// The reference table.
     pub reference: Trajectory,
 }

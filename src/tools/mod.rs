@@ -12,6 +12,7 @@ mod ilqr;
 pub mod inverse_dynamics;
 pub mod model_report;
 pub mod static_opt;
+pub mod walking;
 
 use crate::dynamics::cost::{QuadraticCost, ReachCost, Residual};
 use crate::dynamics::{Dynamics, OdeOcp};

@@ -46,6 +46,13 @@ pub struct CollocationSettings {
     pub scale_variables: bool,
     /// How the nonzeros inside each point block are found.
     pub sparsity: SparsityDetection,
+    /// Threads evaluating the point constraints and Jacobians (1 = the calling thread only).
+    pub threads: usize,
+}
+
+/// Threads used by default: the machine's available parallelism (at most 8).
+pub fn default_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get().min(8))
 }
 
 impl Default for CollocationSettings {
@@ -55,6 +62,7 @@ impl Default for CollocationSettings {
             mesh: MeshSpec::Uniform(50),
             scale_variables: false,
             sparsity: SparsityDetection::Probed,
+            threads: default_threads(),
         }
     }
 }
@@ -67,6 +75,7 @@ impl CollocationSettings {
             mesh: MeshSpec::Uniform(intervals),
             scale_variables: false,
             sparsity: SparsityDetection::Probed,
+            threads: default_threads(),
         }
     }
 }
@@ -86,6 +95,30 @@ pub(super) struct Workspace {
     pub mu: Vec<f64>,
     pub goals: Vec<f64>,
     pub scale: Vec<f64>,
+    /// Hessian buffers of the calling thread.
+    pub main: ThreadWorkspace,
+    /// Buffers of the extra evaluation threads.
+    pub extra: Vec<ThreadWorkspace>,
+}
+
+/// Buffers of one evaluation thread.
+#[derive(Default)]
+pub(super) struct ThreadWorkspace {
+    pub ad: AdWorkspace,
+    pub zeta: Vec<f64>,
+    pub hess: Vec<f64>,
+    pub wa: Vec<f64>,
+    pub wb: Vec<f64>,
+}
+
+impl ThreadWorkspace {
+    /// Grow the buffers to `(zeta, hess, weights)` lengths (no-op once sized).
+    pub fn fit(&mut self, (nz, nh, nw): (usize, usize, usize)) {
+        self.zeta.resize(nz.max(self.zeta.len()), 0.0);
+        self.hess.resize(nh.max(self.hess.len()), 0.0);
+        self.wa.resize(nw.max(self.wa.len()), 0.0);
+        self.wb.resize(nw.max(self.wb.len()), 0.0);
+    }
 }
 
 /// Direct collocation of a single-phase [`Ocp`]: an [`crate::nlp::Nlp`].
@@ -204,6 +237,10 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         }
     }
 
+    /// The nonzero pattern of one point's blocks.
+    pub fn point_pattern_info(&self) -> &super::pattern::PointPattern {
+        &self.pattern
+    }
     /// The checked phase.
     pub fn phase(&self) -> &CheckedPhase {
         &self.phase

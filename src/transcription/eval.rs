@@ -14,7 +14,7 @@
 //! `T`, see [`crate::ad::AdWorkspace::weighted_hessian`]) and over `ζ_j` otherwise.
 
 use super::assemble::{columns, time_cols};
-use super::collocation::Workspace;
+use super::collocation::{ThreadWorkspace, Workspace};
 use super::point::{Outputs, PointFn};
 use super::Collocation;
 use crate::ad::{ScalarFunction, VectorFunction};
@@ -160,27 +160,76 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         }
     }
 
-    /// Per-point constraint values and (optionally) Jacobians into the workspace.
+    /// Per-point constraint values and (optionally) Jacobians into the workspace, split over
+    /// [`super::CollocationSettings::threads`] threads (each point writes only its own slices).
     pub(super) fn eval_points(
         &self,
         x: &[f64],
         with_jacobian: bool,
         ws: &mut Workspace,
     ) -> EvalResult {
-        let (m, nzeta) = (self.dims.m_con, self.layout.nzeta());
-        for j in 0..self.layout.n_points {
-            self.gather(x, j, &mut ws.zeta);
-            let f = self.point_fn(j, Outputs::Constraints);
-            let out = &mut ws.fv[j * m..(j + 1) * m];
-            if with_jacobian {
-                let jac = &mut ws.jv[j * m * nzeta..(j + 1) * m * nzeta];
-                ws.ad.jacobian(&f, &ws.zeta[..nzeta], out, jac);
-            } else {
-                f.eval(&ws.zeta[..nzeta], out);
+        let (m, nzeta, n) = (self.dims.m_con, self.layout.nzeta(), self.layout.n_points);
+        let threads = self.settings.threads.clamp(1, n.max(1));
+        if threads == 1 {
+            let jv = with_jacobian.then_some(&mut ws.jv[..]);
+            return self.eval_range(x, 0, &mut ws.fv, jv, &mut ws.ad, &mut ws.zeta);
+        }
+        let per = n.div_ceil(threads);
+        ws.extra.resize_with(threads - 1, Default::default);
+        let fv = ws.fv.chunks_mut(per * m);
+        let mut jv = ws.jv.chunks_mut(per * m * nzeta);
+        let mut extra = ws.extra.iter_mut();
+        std::thread::scope(|sc| {
+            let mut handles = Vec::with_capacity(threads);
+            let mut first = None;
+            for (k, f) in fv.enumerate() {
+                let j = jv.next().filter(|_| with_jacobian);
+                if k == 0 {
+                    first = Some((f, j));
+                    continue;
+                }
+                let t = extra.next().expect("one workspace per extra thread");
+                t.zeta.resize(ws.zeta.len(), 0.0);
+                handles.push(
+                    sc.spawn(move || self.eval_range(x, k * per, f, j, &mut t.ad, &mut t.zeta)),
+                );
             }
-            if let Some(k) = out.iter().position(|v| !v.is_finite()) {
+            let (f, j) = first.expect("at least one chunk");
+            let mut r = self.eval_range(x, 0, f, j, &mut ws.ad, &mut ws.zeta);
+            for h in handles {
+                let rk = h.join().unwrap_or_else(|p| std::panic::resume_unwind(p));
+                r = r.and(rk);
+            }
+            r
+        })
+    }
+
+    /// Points `j0 .. j0 + fv.len() / m` into `fv` (and `jv`).
+    fn eval_range(
+        &self,
+        x: &[f64],
+        j0: usize,
+        fv: &mut [f64],
+        jv: Option<&mut [f64]>,
+        ad: &mut crate::ad::AdWorkspace,
+        zeta: &mut [f64],
+    ) -> EvalResult {
+        let (m, nzeta) = (self.dims.m_con, self.layout.nzeta());
+        let mut jv = jv;
+        for (k, out) in fv.chunks_mut(m).enumerate() {
+            let j = j0 + k;
+            self.gather(x, j, zeta);
+            let f = self.point_fn(j, Outputs::Constraints);
+            match jv.as_deref_mut() {
+                Some(jac) => {
+                    let jac = &mut jac[k * m * nzeta..(k + 1) * m * nzeta];
+                    ad.jacobian(&f, &zeta[..nzeta], out, jac);
+                }
+                None => f.eval(&zeta[..nzeta], out),
+            }
+            if let Some(i) = out.iter().position(|v| !v.is_finite()) {
                 return Err(EvalError::new(format!(
-                    "non-finite dynamics output {k} at {}",
+                    "non-finite dynamics output {i} at {}",
                     self.stencil.points[j].label
                 )));
             }
@@ -188,14 +237,16 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         Ok(())
     }
 
-    /// Lagrangian Hessian of point `j` into `ws.hess`; returns the Hessian's leading size.
+    /// Lagrangian Hessian of point `j` into `t.hess`; returns the Hessian's leading size.
+    /// `mu` are the per-point dynamics weights, `scale` the goal-slot scales.
     fn point_hessian(
         &self,
         x: &[f64],
         j: usize,
         sl: (f64, &[f64]),
         dur: f64,
-        ws: &mut Workspace,
+        (mu, scale): (&[f64], &[f64]),
+        t: &mut ThreadWorkspace,
     ) -> usize {
         let (sigma, lambda) = sl;
         let (l, d) = (&self.layout, self.dims);
@@ -204,11 +255,11 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         let (q, nr_np) = (self.stencil.points[j].quad, d.m_con - d.nx);
         let row0 = l.point_row(j);
         for i in 0..d.nx {
-            let mu = ws.mu[j * d.nx + i];
-            (ws.wa[i], ws.wb[i]) = if free { (0.0, mu) } else { (dur * mu, 0.0) };
+            let mu = mu[j * d.nx + i];
+            (t.wa[i], t.wb[i]) = if free { (0.0, mu) } else { (dur * mu, 0.0) };
         }
         for k in 0..nr_np {
-            (ws.wa[d.nx + k], ws.wb[d.nx + k]) = (lambda[row0 + k], 0.0);
+            (t.wa[d.nx + k], t.wb[d.nx + k]) = (lambda[row0 + k], 0.0);
         }
         let (ga, gb) = if free {
             (0.0, sigma * q)
@@ -216,20 +267,76 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             (sigma * dur * q, 0.0)
         };
         for k in 0..d.ng {
-            let sc = ws.scale[k];
-            (ws.wa[d.m_con + k], ws.wb[d.m_con + k]) = (ga * sc, gb * sc);
+            let sc = scale[k];
+            (t.wa[d.m_con + k], t.wb[d.m_con + k]) = (ga * sc, gb * sc);
         }
-        self.gather(x, j, &mut ws.zeta);
-        ws.zeta[nzeta] = dur;
+        self.gather(x, j, &mut t.zeta);
+        t.zeta[nzeta] = dur;
         let f = self.point_fn(j, Outputs::All);
         let m = d.m_con + d.ng;
         let n = nzeta + usize::from(free);
-        let (z, wa, wb) = (&ws.zeta[..n], &ws.wa[..m], &ws.wb[..m]);
+        let (z, wa, wb) = (&t.zeta[..n], &t.wa[..m], &t.wb[..m]);
         let blocks = Some(&self.pattern.blocks[..]);
-        let h = &mut ws.hess[..n * n];
-        ws.ad
-            .weighted_hessian_blocks(&f, z, (wa, wb), free, blocks, h);
+        let h = &mut t.hess[..n * n];
+        t.ad.weighted_hessian_blocks(&f, z, (wa, wb), free, blocks, h);
         n
+    }
+
+    /// Hessian entries of points `j0 ..` into `v` (`hess_per_point` entries each).
+    fn hessian_range(
+        &self,
+        x: &[f64],
+        j0: usize,
+        sl: (f64, &[f64]),
+        ms: (&[f64], &[f64]),
+        v: &mut [f64],
+        t: &mut ThreadWorkspace,
+    ) {
+        let (t0, tf) = self.times_of(x);
+        let nzeta = self.layout.nzeta();
+        let per = self.hess_per_point.max(1);
+        for (k, vp) in v.chunks_mut(per).enumerate() {
+            let n = self.point_hessian(x, j0 + k, sl, tf - t0, ms, t);
+            let mut e = 0;
+            for &(a, b) in &self.pattern.hess {
+                vp[e] = t.hess[a * n + b];
+                e += 1;
+            }
+            for (_, sign) in time_cols(&self.layout) {
+                for &b in &self.pattern.time {
+                    vp[e] = sign * t.hess[nzeta * n + b];
+                    e += 1;
+                }
+            }
+        }
+    }
+
+    /// Every point's Hessian block into `v[..n_points · hess_per_point]`, over threads.
+    fn point_hessians(&self, x: &[f64], sl: (f64, &[f64]), v: &mut [f64], ws: &mut Workspace) {
+        let n = self.layout.n_points;
+        let threads = self.settings.threads.clamp(1, n.max(1));
+        let per_pt = self.hess_per_point;
+        ws.extra.resize_with(threads.max(2) - 1, Default::default);
+        let size = (ws.zeta.len(), ws.hess.len(), ws.wa.len());
+        for t in ws.extra.iter_mut() {
+            t.fit(size);
+        }
+        let ms = (&ws.mu[..], &ws.scale[..]);
+        let main = &mut ws.main;
+        main.fit(size);
+        if threads == 1 || per_pt == 0 {
+            self.hessian_range(x, 0, sl, ms, &mut v[..n * per_pt], main);
+            return;
+        }
+        let per = n.div_ceil(threads);
+        let mut chunks = v[..n * per_pt].chunks_mut(per * per_pt);
+        let first = chunks.next().expect("one chunk");
+        std::thread::scope(|sc| {
+            for (k, (c, t)) in chunks.zip(ws.extra.iter_mut()).enumerate() {
+                sc.spawn(move || self.hessian_range(x, (k + 1) * per, sl, ms, c, t));
+            }
+            self.hessian_range(x, 0, sl, ms, first, main);
+        });
     }
 
     pub(super) fn gradient_ws(
@@ -276,8 +383,7 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         ws: &mut Workspace,
     ) -> EvalResult {
         self.slot_scales(x, &mut ws.scale)?;
-        let (t0, tf) = self.times_of(x);
-        let (nx, nzeta) = (self.layout.nx, self.layout.nzeta());
+        let nx = self.layout.nx;
         ws.mu.fill(0.0);
         for (bi, b) in self.stencil.blocks.iter().enumerate() {
             for &(j, beta) in &b.f {
@@ -286,20 +392,8 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
                 }
             }
         }
-        let mut e = 0;
-        for j in 0..self.layout.n_points {
-            let n = self.point_hessian(x, j, (sigma, lambda), tf - t0, ws);
-            for &(a, b) in &self.pattern.hess {
-                v[e] = ws.hess[a * n + b];
-                e += 1;
-            }
-            for (_, sign) in time_cols(&self.layout) {
-                for &b in &self.pattern.time {
-                    v[e] = sign * ws.hess[nzeta * n + b];
-                    e += 1;
-                }
-            }
-        }
+        self.point_hessians(x, (sigma, lambda), v, ws);
+        let mut e = self.hess_per_point * self.layout.n_points;
         debug_assert_eq!(e, self.hess_per_point * self.layout.n_points);
         if self.phase.mayer_goal.is_some() {
             self.mayer_input(x, &mut ws.zeta);

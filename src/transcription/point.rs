@@ -13,6 +13,9 @@ use crate::ad::VectorFunction;
 use crate::ocp::{CheckedPhase, Exponent, PhaseDynamics, PhaseTerms};
 use crate::scalar::Real;
 
+/// Most model outputs an output-tracking goal may use.
+pub const MAX_OUTPUTS: usize = 32;
+
 /// Which outputs a point function produces.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Outputs {
@@ -85,11 +88,18 @@ impl<D: PhaseDynamics, U: PhaseTerms> PointFn<'_, D, U> {
             g[k] = s;
             k += 1;
         }
+        let mut y = [T::zero(); MAX_OUTPUTS];
+        let ny = self.dynamics.n_outputs();
+        if self.phase.tracking.iter().any(|t| t.outputs) {
+            assert!(ny <= MAX_OUTPUTS, "at most {MAX_OUTPUTS} model outputs");
+            self.dynamics.outputs(x, u, p, &mut y[..ny]);
+        }
         let mut r = 0;
         for t in &self.phase.tracking {
             let mut s = T::zero();
+            let src = if t.outputs { &y[..ny] } else { x };
             for &(i, _, c) in &t.states {
-                let d = x[i] - T::c(self.refs[r]);
+                let d = src[i] - T::c(self.refs[r]);
                 s += d * d * T::c(c);
                 r += 1;
             }

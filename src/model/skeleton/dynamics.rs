@@ -28,6 +28,18 @@ impl Skeleton {
     }
 
     /// RNEA on kinematics already computed by `forward_velocities`.
+    /// [`Self::inverse_dynamics`] reusing the kinematics already in `d` (after
+    /// [`Self::forward_velocities`] at the same `q`, `v`).
+    pub fn inverse_dynamics_prepared<'a, T: Real>(
+        &self,
+        d: &'a mut SkeletonData<T>,
+        vdot: &[T],
+        f_ext: &[Vector6<T>],
+    ) -> &'a [T] {
+        self.rnea_pass(d, vdot, f_ext);
+        d.tau.as_slice()
+    }
+
     fn rnea_pass<T: Real>(&self, d: &mut SkeletonData<T>, vdot: &[T], f_ext: &[Vector6<T>]) {
         assert_eq!(vdot.len(), self.nv, "vdot length must be nv = {}", self.nv);
         assert!(

@@ -1,0 +1,374 @@
+//! Muscle-driven multibody dynamics of a whole [`Model`] in implicit form, for collocation.
+//!
+//! Layout (`nq = nv` coordinates, `nm` muscles, `na` coordinate actuators, `nc` muscles with a
+//! compliant tendon):
+//!
+//! ```text
+//! x = [ q (nq) | v (nv) | a (nm) | f̃T (nc) ]
+//! u = [ e (nm) | u_act (na) | w (nv) | df̃T/dt (nc) ]
+//! ẋ = [ v | w | ȧ(e, a) | df̃T/dt ]
+//! 0 = M(q) w + b(q, v) − Σ Jᵀ(f_contact + f_muscle) − τ_moving − τ_act − τ_limit   (nv rows, N·m or N)
+//! 0 = fibre–tendon equilibrium of each compliant muscle (De Groote et al. 2016)  (nc rows)
+//! ```
+//!
+//! Accelerations `w` are controls ("implicit multibody dynamics"): the inverse-dynamics
+//! residual is cheap (one RNEA) and sparse. Muscle forces act along their paths as point
+//! forces on the bodies ([`Model::apply_path_forces`]); contact spheres add their wrenches;
+//! coordinate actuators add `u_act · F_opt`; soft limits add their forces. Tendon force
+//! states use the normalised tendon force f̃T with its derivative a control (implicit tendon
+//! dynamics); for the fibre-length form the state is ℓ̃M and the control its derivative.
+//!
+//! Names follow OpenSim/Moco: `/jointset/<joint>/<coord>/value|speed|accel`,
+//! `/forceset/<muscle>/activation`, `/forceset/<muscle>/normalized_tendon_force`
+//! (`…/implicitderiv_normalized_tendon_force` for its derivative control),
+//! `/forceset/<muscle>` (excitation), `/forceset/<actuator>`.
+//!
+//! Outputs (for output-tracking goals): the summed contact force of each contact group,
+//! `<group>/force_x|y|z` (N, ground frame, force of the ground on the model).
+
+mod scratch;
+
+use crate::model::muscle::set::{MtKinematics, MuscleSetData};
+use crate::model::muscle::{ActivationKind, TendonModel};
+use crate::model::{Model, ModelData};
+use crate::ocp::{Bounds, PhaseDynamics};
+use crate::scalar::Real;
+use std::sync::Arc;
+
+/// Why a model cannot be used as muscle-driven collocation dynamics.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum MuscleDrivenError {
+    /// Quaternion joints (`nq ≠ nv`) are not supported yet.
+    #[error("model '{0}': joints with nq ≠ nv (ball/free with quaternions) are not supported by muscle-driven collocation yet")]
+    Quaternions(String),
+    /// A muscle without point-path geometry.
+    #[error("muscle '{0}': collocation needs a point path (polynomial surrogate paths carry no geometry for path forces)")]
+    PolynomialPath(String),
+    /// A muscle without activation dynamics.
+    #[error("muscle '{0}': ignore_activation_dynamics is not supported by muscle-driven collocation (activation is a state)")]
+    NoActivation(String),
+    /// An unknown name in a contact group.
+    #[error("contact group '{group}': no contact sphere named '{sphere}'")]
+    UnknownSphere {
+        /// Group.
+        group: String,
+        /// Sphere.
+        sphere: String,
+    },
+}
+
+/// A named set of contact spheres whose forces are summed into one output.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ContactGroup {
+    /// Output prefix.
+    pub name: String,
+    /// Sphere indices into `Model::contacts`.
+    pub spheres: Vec<usize>,
+}
+
+/// Implicit muscle-driven dynamics of a model (see the module docs).
+#[derive(Debug)]
+pub struct MuscleDriven {
+    model: Arc<Model>,
+    compliant: Vec<usize>,
+    groups: Vec<ContactGroup>,
+    coordinate_paths: Vec<String>,
+    owner: u64,
+}
+
+impl Clone for MuscleDriven {
+    fn clone(&self) -> Self {
+        Self {
+            model: self.model.clone(),
+            compliant: self.compliant.clone(),
+            groups: self.groups.clone(),
+            coordinate_paths: self.coordinate_paths.clone(),
+            owner: scratch::new_owner(),
+        }
+    }
+}
+
+impl Drop for MuscleDriven {
+    fn drop(&mut self) {
+        scratch::release(self.owner);
+    }
+}
+
+/// Workspace for one scalar type.
+struct Work<T: Real> {
+    data: ModelData<T>,
+    muscles: MuscleSetData<T>,
+    s: Vec<T>,
+    ds: Vec<T>,
+    tau: Vec<T>,
+}
+
+impl MuscleDriven {
+    /// Check `model` and build the dynamics.
+    pub fn new(model: Arc<Model>) -> Result<Self, MuscleDrivenError> {
+        if model.nq() != model.nv() {
+            return Err(MuscleDrivenError::Quaternions(model.name.clone()));
+        }
+        for (m, p) in model.muscles.muscles.iter().zip(&model.paths) {
+            if !matches!(p, crate::model::muscle::path::MusclePath::Points(_)) {
+                return Err(MuscleDrivenError::PolynomialPath(m.name().into()));
+            }
+            if m.params.activation.kind == ActivationKind::None {
+                return Err(MuscleDrivenError::NoActivation(m.name().into()));
+            }
+        }
+        let compliant = (0..model.nm())
+            .filter(|&i| model.muscles.muscles[i].params.tendon != TendonModel::Rigid)
+            .collect();
+        let coordinate_paths = coordinate_paths(&model);
+        Ok(Self {
+            model,
+            compliant,
+            groups: Vec::new(),
+            coordinate_paths,
+            owner: scratch::new_owner(),
+        })
+    }
+
+    /// Add a contact group (sphere names) whose summed force becomes outputs
+    /// `<name>/force_x|y|z`.
+    pub fn with_contact_group(
+        mut self,
+        name: &str,
+        spheres: &[&str],
+    ) -> Result<Self, MuscleDrivenError> {
+        let idx: Result<Vec<usize>, _> = spheres
+            .iter()
+            .map(|s| {
+                let k = self.model.contacts.iter().position(|c| c.name == *s);
+                k.ok_or_else(|| MuscleDrivenError::UnknownSphere {
+                    group: name.into(),
+                    sphere: (*s).into(),
+                })
+            })
+            .collect();
+        self.groups.push(ContactGroup {
+            name: name.into(),
+            spheres: idx?,
+        });
+        Ok(self)
+    }
+
+    /// The model.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// Indices of the muscles with a compliant tendon (their fibre state order).
+    pub fn compliant_muscles(&self) -> &[usize] {
+        &self.compliant
+    }
+
+    /// OpenSim path of coordinate `i`: `/jointset/<joint>/<coordinate>`.
+    pub fn coordinate_path(&self, i: usize) -> &str {
+        &self.coordinate_paths[i]
+    }
+
+    /// Names of the controls an effort goal should cover: excitations and actuator controls.
+    pub fn effort_controls(&self) -> Vec<String> {
+        let n = self.model.nm() + self.model.actuators.len();
+        (0..n).map(|i| self.control_name(i)).collect()
+    }
+
+    /// Default bounds of every variable, Moco-style: coordinates within their model range,
+    /// speeds ±50, activations and excitations within the muscle's excitation bounds, actuator
+    /// controls within their control bounds, accelerations ±1000, f̃T ∈ [0, 5], its derivative ±100.
+    pub fn default_bounds(&self) -> Vec<(String, Bounds)> {
+        let m = &self.model;
+        let (nq, nm, na) = (m.nq(), m.nm(), m.actuators.len());
+        let mut out = Vec::new();
+        for (i, c) in m.skeleton.coordinates().iter().enumerate() {
+            out.push((self.state_name(i), Bounds::new(c.range.0, c.range.1)));
+            out.push((self.state_name(nq + i), Bounds::new(-50.0, 50.0)));
+            let w = self.control_name(nm + na + i);
+            out.push((w, Bounds::new(-1000.0, 1000.0)));
+        }
+        for (i, mu) in m.muscles.muscles.iter().enumerate() {
+            let act = &mu.params.activation;
+            let b = Bounds::new(act.min_excitation, act.max_excitation);
+            out.push((self.state_name(2 * nq + i), b));
+            out.push((self.control_name(i), b));
+        }
+        for (k, a) in m.actuators.iter().enumerate() {
+            let b = Bounds::new(a.control_bounds.0, a.control_bounds.1);
+            out.push((self.control_name(nm + k), b));
+        }
+        for k in 0..self.compliant.len() {
+            out.push((self.state_name(2 * nq + nm + k), Bounds::new(0.0, 5.0)));
+            out.push((
+                self.control_name(nm + na + nq + k),
+                Bounds::new(-100.0, 100.0),
+            ));
+        }
+        out
+    }
+
+    fn work<T: Real>(&self) -> Work<T> {
+        let (nm, nv) = (self.model.nm(), self.model.nv());
+        Work {
+            data: self.model.create_data(),
+            muscles: self.model.muscles.create_data(),
+            s: vec![T::zero(); nm],
+            ds: vec![T::zero(); nm],
+            tau: vec![T::zero(); nv],
+        }
+    }
+
+    /// Kinematics, muscle forces and contact forces at `(x, u)` into `w`; then the
+    /// inverse-dynamics residual into `r` (len nv).
+    fn id_residual<T: Real>(&self, w: &mut Work<T>, x: &[T], u: &[T], r: &mut [T]) {
+        let m = &*self.model;
+        let (nq, nm, na) = (m.nq(), m.nm(), m.actuators.len());
+        let (q, v, a) = (&x[..nq], &x[nq..2 * nq], &x[2 * nq..2 * nq + nm]);
+        let acc = &u[nm + na..nm + na + nq];
+        for (k, &i) in self.compliant.iter().enumerate() {
+            w.s[i] = x[2 * nq + nm + k];
+            w.ds[i] = u[nm + na + nq + k];
+        }
+        m.contact_forces(&mut w.data, q, v);
+        m.path_lengths_and_speeds(&mut w.data, q, v);
+        let mt = MtKinematics {
+            length: &w.data.lengths,
+            speed: &w.data.speeds,
+        };
+        m.muscles.calc_implicit(&mut w.muscles, a, &w.s, &w.ds, mt);
+        w.tau.iter_mut().for_each(|t| *t = T::zero());
+        m.apply_path_forces(&mut w.data, q, &w.muscles.tendon_force, &mut w.tau);
+        m.add_actuator_and_limit_forces(q, v, &u[nm..nm + na], &mut w.tau);
+        let d = &mut w.data;
+        let tau_id = m
+            .skeleton
+            .inverse_dynamics_prepared(&mut d.skeleton, acc, &d.f_ext);
+        for ((ri, &t), &applied) in r.iter_mut().zip(tau_id).zip(&w.tau) {
+            *ri = t - applied;
+        }
+    }
+}
+
+fn coordinate_paths(model: &Model) -> Vec<String> {
+    let sk = &model.skeleton;
+    let mut out = vec![String::new(); sk.nv()];
+    for b in 1..sk.n_bodies() {
+        let (_, _, v0, nv) = sk.joint_range(b);
+        for (k, slot) in out.iter_mut().enumerate().skip(v0).take(nv) {
+            let c = &sk.coordinates()[k];
+            *slot = format!("/jointset/{}/{}", sk.joint_name(b), c.name);
+        }
+    }
+    out
+}
+
+impl PhaseDynamics for MuscleDriven {
+    fn nx(&self) -> usize {
+        2 * self.model.nq() + self.model.nm() + self.compliant.len()
+    }
+    fn nu(&self) -> usize {
+        let m = &self.model;
+        m.nm() + m.actuators.len() + m.nv() + self.compliant.len()
+    }
+    fn n_residual(&self) -> usize {
+        self.model.nv() + self.compliant.len()
+    }
+    fn state_name(&self, i: usize) -> String {
+        let (nq, nm) = (self.model.nq(), self.model.nm());
+        let mus = |k: usize| self.model.muscles.muscles[k].name();
+        match i {
+            i if i < nq => format!("{}/value", self.coordinate_paths[i]),
+            i if i < 2 * nq => format!("{}/speed", self.coordinate_paths[i - nq]),
+            i if i < 2 * nq + nm => format!("/forceset/{}/activation", mus(i - 2 * nq)),
+            i => {
+                let k = self.compliant[i - 2 * nq - nm];
+                format!("/forceset/{}/normalized_tendon_force", mus(k))
+            }
+        }
+    }
+    fn control_name(&self, i: usize) -> String {
+        let m = &self.model;
+        let (nq, nm, na) = (m.nq(), m.nm(), m.actuators.len());
+        let mus = |k: usize| m.muscles.muscles[k].name();
+        match i {
+            i if i < nm => format!("/forceset/{}", mus(i)),
+            i if i < nm + na => format!("/forceset/{}", m.actuators[i - nm].name),
+            i if i < nm + na + nq => format!("{}/accel", self.coordinate_paths[i - nm - na]),
+            i => {
+                let k = self.compliant[i - nm - na - nq];
+                format!("/forceset/{}/implicitderiv_normalized_tendon_force", mus(k))
+            }
+        }
+    }
+    fn residual_name(&self, i: usize) -> String {
+        let nv = self.model.nv();
+        if i < nv {
+            format!(
+                "inverse dynamics {}",
+                self.model.skeleton.coordinates()[i].name
+            )
+        } else {
+            let k = self.compliant[i - nv];
+            format!(
+                "tendon equilibrium {}",
+                self.model.muscles.muscles[k].name()
+            )
+        }
+    }
+    fn xdot<T: Real>(&self, x: &[T], u: &[T], _p: &[T], xdot: &mut [T]) {
+        let m = &self.model;
+        let (nq, nm, na) = (m.nq(), m.nm(), m.actuators.len());
+        xdot[..nq].copy_from_slice(&x[nq..2 * nq]);
+        xdot[nq..2 * nq].copy_from_slice(&u[nm + na..nm + na + nq]);
+        for (i, mu) in m.muscles.muscles.iter().enumerate() {
+            xdot[2 * nq + i] = mu.params.activation.derivative(u[i], x[2 * nq + i]);
+        }
+        let nc = self.compliant.len();
+        xdot[2 * nq + nm..].copy_from_slice(&u[nm + na + nq..nm + na + nq + nc]);
+    }
+    fn residual<T: Real>(&self, x: &[T], _xdot: &[T], u: &[T], _p: &[T], r: &mut [T]) {
+        let nv = self.model.nv();
+        scratch::with(
+            self.owner,
+            || self.work::<T>(),
+            |w| {
+                let (rid, rt) = r.split_at_mut(nv);
+                self.id_residual(w, x, u, rid);
+                for (k, &i) in self.compliant.iter().enumerate() {
+                    rt[k] = w.muscles.fiber[i];
+                }
+            },
+        )
+    }
+    fn n_outputs(&self) -> usize {
+        3 * self.groups.len()
+    }
+    fn output_name(&self, i: usize) -> String {
+        format!(
+            "{}/force_{}",
+            self.groups[i / 3].name,
+            ["x", "y", "z"][i % 3]
+        )
+    }
+    fn outputs<T: Real>(&self, x: &[T], _u: &[T], _p: &[T], out: &mut [T]) {
+        let nq = self.model.nq();
+        scratch::with(
+            self.owner,
+            || self.work::<T>(),
+            |w| {
+                self.model
+                    .contact_forces(&mut w.data, &x[..nq], &x[nq..2 * nq]);
+                for (g, o) in self.groups.iter().zip(out.chunks_mut(3)) {
+                    o.iter_mut().for_each(|v| *v = T::zero());
+                    for &s in &g.spheres {
+                        let c = &w.data.contact_forces[s].force;
+                        for (k, v) in o.iter_mut().enumerate() {
+                            *v += c[k];
+                        }
+                    }
+                }
+            },
+        )
+    }
+}

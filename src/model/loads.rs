@@ -1,0 +1,97 @@
+//! Muscle path kinematics and the loads muscles apply to the skeleton, for any [`Real`].
+//!
+//! A point path of ordered active points `x_0 … x_k` (ground frame) has length
+//! `ℓMT = Σ_s |x_{s+1} − x_s|` and lengthening speed `vMT = Σ_s e_s·(ẋ_{s+1} − ẋ_s)` with
+//! `e_s = (x_{s+1} − x_s)/|x_{s+1} − x_s|`. A tendon force `F ≥ 0` pulls each segment's end
+//! points together: `+F e_s` on the body of `x_s` at `x_s`, `−F e_s` on the body of `x_{s+1}`
+//! at `x_{s+1}`. These point forces enter inverse dynamics as ground-frame body wrenches
+//! (`[x × f; f]`), which is the same as the generalised force `τ = −F ∂ℓMT/∂q = R(q) F`
+//! (virtual work) except for the part of a moving point's motion that its coordinate drives
+//! directly (`x = p_B + R_B r(q_c)`): that adds `f·(R_B r'(q_c))` to `τ_c`, returned separately.
+//! Nothing allocates.
+
+use super::muscle::path::{MusclePath, PathPoint};
+use super::skeleton::spatial::wrench_at_point;
+use super::{Model, ModelData};
+use crate::scalar::Real;
+use nalgebra::Vector3;
+
+impl Model {
+    /// Lengths and lengthening speeds of every path into `d.lengths`, `d.speeds`, from the
+    /// kinematics already in `d.skeleton` (after [`crate::model::skeleton::Skeleton::forward_velocities`]
+    /// at `(q, v)`). Panics on polynomial-surrogate paths.
+    pub fn path_lengths_and_speeds<T: Real>(&self, d: &mut ModelData<T>, q: &[T], v: &[T]) {
+        for (i, p) in self.paths.iter().enumerate() {
+            let MusclePath::Points(pp) = p else {
+                panic!("path_lengths_and_speeds: muscle {i} has a polynomial path");
+            };
+            let (mut l, mut s) = (T::zero(), T::zero());
+            let mut prev: Option<(Vector3<T>, Vector3<T>)> = None;
+            for pt in pp.points.iter().filter(|p| p.is_active(q)) {
+                let x = pt.position(&d.skeleton, q);
+                let xv = self.point_velocity(&d.skeleton, pt, q, v);
+                if let Some((y, yv)) = prev {
+                    let seg = x - y;
+                    let len = seg.norm();
+                    l += len;
+                    s += seg.dot(&(xv - yv)) / len;
+                }
+                prev = Some((x, xv));
+            }
+            d.lengths[i] = l;
+            d.speeds[i] = s;
+        }
+    }
+
+    /// Apply tendon forces `forces` (N, one per muscle) along the paths: body wrenches are
+    /// added to `d.f_ext`, the moving-point generalised forces to `tau` (length nv). Uses the
+    /// kinematics in `d.skeleton` (forward kinematics at `q`).
+    pub fn apply_path_forces<T: Real>(
+        &self,
+        d: &mut ModelData<T>,
+        q: &[T],
+        forces: &[T],
+        tau: &mut [T],
+    ) {
+        for (p, &f) in self.paths.iter().zip(forces) {
+            let MusclePath::Points(pp) = p else {
+                panic!("apply_path_forces: polynomial paths carry no geometry");
+            };
+            let mut prev: Option<(&PathPoint, Vector3<T>)> = None;
+            for pt in pp.points.iter().filter(|p| p.is_active(q)) {
+                let x = pt.position(&d.skeleton, q);
+                if let Some((a, y)) = prev {
+                    let seg = x - y;
+                    let e = seg / seg.norm();
+                    let fa = e * f;
+                    let fb = -fa;
+                    d.f_ext[a.body()] += wrench_at_point(&fa, &y);
+                    d.f_ext[pt.body()] += wrench_at_point(&fb, &x);
+                    self.moving_point_force(d, a, q, &fa, tau);
+                    self.moving_point_force(d, pt, q, &fb, tau);
+                }
+                prev = Some((pt, x));
+            }
+        }
+    }
+
+    /// `τ_c += f·(R_B r_k'(q_c) ê_k)` for each location component `k` of a moving point.
+    fn moving_point_force<T: Real>(
+        &self,
+        d: &ModelData<T>,
+        pt: &PathPoint,
+        q: &[T],
+        f: &Vector3<T>,
+        tau: &mut [T],
+    ) {
+        let PathPoint::Moving { body, location } = pt else {
+            return;
+        };
+        let r = d.skeleton.body_pose(*body).r;
+        for (k, c) in location.iter().enumerate() {
+            let (_, df, _) = c.function.eval_d2(q[c.coordinate]);
+            let axis = r.column(k).into_owned();
+            tau[c.coordinate] += f.dot(&axis) * df;
+        }
+    }
+}

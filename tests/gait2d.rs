@@ -1,0 +1,245 @@
+//! Muscle-driven implicit dynamics and the 2D walking problems on the shared
+//! `example2DWalking/2D_gait.osim` (skipped with a reason when `../shared` is absent).
+
+mod common;
+
+use common::shared::shared;
+use sinew::dynamics::musculoskeletal::MuscleDriven;
+use sinew::model::import::osim::load_osim;
+use sinew::model::Model;
+use sinew::nlp::check::check_derivatives;
+use sinew::nlp::Nlp;
+use sinew::ocp::{Exponent, Ocp, PhaseDynamics};
+use sinew::tools::walking::{self, Feet, WalkingOptions};
+use sinew::trajectory::storage;
+use sinew::transcription::{Collocation, CollocationSettings, Scheme};
+use std::sync::Arc;
+
+fn model() -> Option<Arc<Model>> {
+    let p = shared("opensim/example2DWalking/2D_gait.osim")?;
+    Some(Arc::new(load_osim(p).expect("2D_gait.osim loads")))
+}
+
+/// A deterministic pseudo-random sequence in [0, 1).
+fn lcg(seed: &mut u64) -> f64 {
+    *seed = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    (*seed >> 11) as f64 / (1u64 << 53) as f64
+}
+
+/// Path forces applied as body wrenches (+ moving-point terms) give the same generalised
+/// forces as `R(q) F` with moment arms `−∂ℓ/∂q` from dual numbers.
+#[test]
+fn path_forces_equal_moment_arms_times_force() {
+    let Some(m) = model() else { return };
+    let (nq, nm) = (m.nq(), m.nm());
+    let mut seed = 7;
+    let mut d = m.create_data::<f64>();
+    let mut dd = m.create_data::<num_dual::Dual64>();
+    for _ in 0..5 {
+        let q: Vec<f64> = m
+            .skeleton
+            .coordinates()
+            .iter()
+            .map(|c| {
+                let (lo, hi) = (c.range.0.max(-1.0), c.range.1.min(1.0));
+                lo + (hi - lo) * lcg(&mut seed)
+            })
+            .collect();
+        let f: Vec<f64> = (0..nm).map(|_| 100.0 + 900.0 * lcg(&mut seed)).collect();
+        let zeros = vec![0.0; nq];
+        m.skeleton.forward_velocities(&mut d.skeleton, &q, &zeros);
+        d.f_ext.iter_mut().for_each(|w| *w = Default::default());
+        let mut extra = vec![0.0; nq];
+        m.apply_path_forces(&mut d, &q, &f, &mut extra);
+        let with = m
+            .skeleton
+            .inverse_dynamics(&mut d.skeleton, &q, &zeros, &zeros, &d.f_ext)
+            .to_vec();
+        let none = vec![Default::default(); d.f_ext.len()];
+        let without = m
+            .skeleton
+            .inverse_dynamics(&mut d.skeleton, &q, &zeros, &zeros, &none)
+            .to_vec();
+        let (mut len, mut r) = (vec![0.0; nm], vec![0.0; nq * nm]);
+        m.moment_arms(&mut dd, &q, &mut len, &mut r);
+        for j in 0..nq {
+            let from_paths = without[j] - with[j] + extra[j];
+            let from_arms: f64 = (0..nm).map(|i| r[i * nq + j] * f[i]).sum();
+            let err = (from_paths - from_arms).abs();
+            assert!(
+                err <= 1e-9 * (1.0 + from_arms.abs()),
+                "coordinate {j}: path forces {from_paths}, R·F {from_arms}"
+            );
+        }
+    }
+}
+
+fn tracking(intervals: usize) -> Option<Collocation<MuscleDriven, sinew::ocp::NoTerms>> {
+    let m = model()?;
+    let dir = shared("opensim/example2DWalking")?;
+    let dynamics = walking::dynamics(m.clone(), &Feet::gait2d()).unwrap();
+    let coords = storage::read(&dir.join("referenceCoordinates.sto")).unwrap();
+    let grf = storage::read(&dir.join("referenceGRF.sto")).unwrap();
+    let reference = walking::filtered_reference(&dynamics, &coords, 6.0).unwrap();
+    let opts = WalkingOptions::gait2d();
+    let effort = walking::effort_goal(&dynamics, opts.effort_weight, Exponent::Two);
+    let phase = walking::base_phase("tracking", dynamics, &opts)
+        .unwrap()
+        .time(
+            sinew::ocp::Bounds::fixed(0.0),
+            sinew::ocp::Bounds::fixed(0.47008941),
+        )
+        .goal(sinew::ocp::Goal::state_tracking(1.0, reference.clone()))
+        .goal(effort)
+        .goal(walking::grf_goal(
+            1.0,
+            grf,
+            1.0 / (m.skeleton.total_mass() * 9.81).powi(2),
+        ));
+    let settings = CollocationSettings::new(Scheme::HermiteSimpson, intervals);
+    let mut nlp = Collocation::new(Ocp::new(phase), settings).unwrap();
+    nlp.set_guess_trajectory(&reference).unwrap();
+    Some(nlp)
+}
+
+#[test]
+fn tracking_problem_derivatives_match_finite_differences() {
+    let Some(mut nlp) = tracking(2) else { return };
+    let d = nlp.dynamics();
+    assert_eq!(d.nx(), 38);
+    assert_eq!(d.nu(), 29);
+    let mut x = vec![0.0; nlp.num_variables()];
+    nlp.initial_guess(&mut x);
+    let mut seed = 3;
+    for v in x.iter_mut() {
+        *v += 0.01 * (lcg(&mut seed) - 0.5);
+    }
+    let rep = check_derivatives(&mut nlp, &x, 5).unwrap();
+    println!("{rep}");
+    // Contact (Hertz, E = 3e6) makes the Lagrangian stiff in pelvis_ty: central differences of
+    // the gradient then carry ~1e-5 relative truncation error there (exact AD does not).
+    assert!(rep.passed(1e-4), "{rep}");
+}
+
+/// Probe: `SINEW_GAIT_N=50 cargo test --release --test gait2d probe -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn probe_tracking_solve() {
+    use sinew::backends::ipopt::{Hessian, IpoptSettings, IpoptSolver, OptionValue};
+    let n = std::env::var("SINEW_GAIT_N").map_or(25, |v| v.parse().unwrap());
+    let Some(mut nlp) = tracking(n) else { return };
+    println!(
+        "variables {} constraints {}",
+        nlp.num_variables(),
+        nlp.num_constraints()
+    );
+    let mut s = IpoptSettings {
+        tol: 1e-4,
+        constr_viol_tol: 1e-4,
+        dual_inf_tol: 1e-4,
+        max_iter: 1000,
+        ..IpoptSettings::default()
+    };
+    if std::env::var("SINEW_LBFGS").is_ok() {
+        s.hessian = Hessian::LimitedMemory;
+    }
+    s.options
+        .insert("compl_inf_tol".into(), OptionValue::Num(1e-4));
+    let mut obs = sinew::observe::ProgressLine::new(std::io::stdout());
+    let t = std::time::Instant::now();
+    let sol = IpoptSolver::new(s).solve(&mut nlp, &mut obs).unwrap();
+    println!(
+        "status {:?} its {} obj {} wall {:.2}s eval {:.2}s",
+        sol.status,
+        sol.iterations,
+        sol.objective,
+        t.elapsed().as_secs_f64(),
+        sol.timing.evaluation
+    );
+    for (g, v) in nlp.goal_values(&sol.x) {
+        println!("  {g}: {v}");
+    }
+}
+
+/// Probe: cost of one point evaluation in f64, Jacobian and Hessian.
+#[test]
+#[ignore]
+fn probe_point_costs() {
+    use sinew::ocp::PhaseDynamics;
+    let Some(mut nlp) = tracking(4) else { return };
+    let mut x0 = vec![0.0; nlp.num_variables()];
+    nlp.initial_guess(&mut x0);
+    let npts = nlp.layout().n_points;
+    let hs = nlp.hessian_structure();
+    let mut hv = vec![0.0; hs.nnz()];
+    let lam = vec![0.3; nlp.num_constraints()];
+    let t = std::time::Instant::now();
+    nlp.hessian_values(&x0, 1.0, &lam, &mut hv).unwrap();
+    println!(
+        "hessian per point: {:.2} ms",
+        t.elapsed().as_secs_f64() / npts as f64 * 1e3
+    );
+    let js = nlp.jacobian_structure();
+    let mut jv = vec![0.0; js.nnz()];
+    let t = std::time::Instant::now();
+    nlp.jacobian_values(&x0, &mut jv).unwrap();
+    println!(
+        "jacobian per point: {:.3} ms",
+        t.elapsed().as_secs_f64() / npts as f64 * 1e3
+    );
+    let pat = nlp.point_pattern_info();
+    let jnz = pat.jac.iter().filter(|&&b| b).count();
+    println!(
+        "point: jac nnz {jnz}, hess nnz {}, hess blocks {}",
+        pat.hess.len(),
+        pat.blocks.len()
+    );
+    let d = nlp.dynamics();
+    let (nx, nu) = (d.nx(), d.nu());
+    let mut x0 = vec![0.0; nlp.num_variables()];
+    nlp.initial_guess(&mut x0);
+    let (x, u) = (x0[..nx].to_vec(), x0[nx..nx + nu].to_vec());
+    let mut r = vec![0.0; d.n_residual()];
+    let xd = vec![0.0; nx];
+    let n: usize = std::env::var("SINEW_PROBE_N").map_or(2000, |v| v.parse().unwrap());
+    let t = std::time::Instant::now();
+    for _ in 0..n {
+        d.residual(&x, &xd, &u, &[], &mut r);
+    }
+    println!(
+        "residual f64: {:.2} us",
+        t.elapsed().as_secs_f64() / n as f64 * 1e6
+    );
+
+    if std::env::var("SINEW_PROBE_F64").is_ok() {
+        return;
+    }
+    type D8 = num_dual::DualSVec64<8>;
+    let xs: Vec<D8> = x.iter().map(|&v| D8::from_re(v)).collect();
+    let us: Vec<D8> = u.iter().map(|&v| D8::from_re(v)).collect();
+    let xds = vec![D8::from_re(0.0); nx];
+    let mut rs = vec![D8::from_re(0.0); d.n_residual()];
+    let t = std::time::Instant::now();
+    for _ in 0..n / 10 {
+        d.residual(&xs, &xds, &us, &[], &mut rs);
+    }
+    println!(
+        "residual DualSVec<8>: {:.2} us",
+        t.elapsed().as_secs_f64() / (n / 10) as f64 * 1e6
+    );
+    type H4 = num_dual::HyperDualSVec64<4, 4>;
+    let xs: Vec<H4> = x.iter().map(|&v| H4::from_re(v)).collect();
+    let us: Vec<H4> = u.iter().map(|&v| H4::from_re(v)).collect();
+    let xds = vec![H4::from_re(0.0); nx];
+    let mut rs = vec![H4::from_re(0.0); d.n_residual()];
+    let t = std::time::Instant::now();
+    for _ in 0..n / 10 {
+        d.residual(&xs, &xds, &us, &[], &mut rs);
+    }
+    println!(
+        "residual HyperDual<4,4>: {:.2} us",
+        t.elapsed().as_secs_f64() / (n / 10) as f64 * 1e6
+    );
+}
