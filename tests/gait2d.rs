@@ -9,7 +9,7 @@ use sinew::model::import::osim::load_osim;
 use sinew::model::Model;
 use sinew::nlp::check::check_derivatives;
 use sinew::nlp::Nlp;
-use sinew::ocp::{Exponent, Ocp, PhaseDynamics};
+use sinew::ocp::{Ocp, PhaseDynamics};
 use sinew::tools::walking::{self, Feet, WalkingOptions};
 use sinew::trajectory::storage;
 use sinew::transcription::{Collocation, CollocationSettings, Scheme};
@@ -79,25 +79,15 @@ fn path_forces_equal_moment_arms_times_force() {
 fn tracking(intervals: usize) -> Option<Collocation<MuscleDriven, sinew::ocp::NoTerms>> {
     let m = model()?;
     let dir = shared("opensim/example2DWalking")?;
-    let dynamics = walking::dynamics(m.clone(), &Feet::gait2d()).unwrap();
-    let coords = storage::read(&dir.join("referenceCoordinates.sto")).unwrap();
-    let grf = storage::read(&dir.join("referenceGRF.sto")).unwrap();
-    let reference = walking::filtered_reference(&dynamics, &coords, 6.0).unwrap();
-    let opts = WalkingOptions::gait2d();
-    let effort = walking::effort_goal(&dynamics, opts.effort_weight, Exponent::Two);
-    let phase = walking::base_phase("tracking", dynamics, &opts)
-        .unwrap()
-        .time(
-            sinew::ocp::Bounds::fixed(0.0),
-            sinew::ocp::Bounds::fixed(0.47008941),
-        )
-        .goal(sinew::ocp::Goal::state_tracking(1.0, reference.clone()))
-        .goal(effort)
-        .goal(walking::grf_goal(
-            1.0,
-            grf,
-            1.0 / (m.skeleton.total_mass() * 9.81).powi(2),
-        ));
+    let dynamics = walking::dynamics(m, &Feet::gait2d()).unwrap();
+    let inputs = walking::TrackingInputs {
+        coordinates: storage::read(&dir.join("referenceCoordinates.sto")).unwrap(),
+        cutoff: 6.0,
+        state_weight: 1.0,
+        grf: Some((storage::read(&dir.join("referenceGRF.sto")).unwrap(), 1.0)),
+    };
+    let (phase, reference) =
+        walking::tracking_phase(dynamics, &inputs, &WalkingOptions::gait2d()).unwrap();
     let settings = CollocationSettings::new(Scheme::HermiteSimpson, intervals);
     let mut nlp = Collocation::new(Ocp::new(phase), settings).unwrap();
     nlp.set_guess_trajectory(&reference).unwrap();
@@ -241,5 +231,100 @@ fn probe_point_costs() {
     println!(
         "residual HyperDual<4,4>: {:.2} us",
         t.elapsed().as_secs_f64() / (n / 10) as f64 * 1e6
+    );
+}
+
+fn ipopt_moco_tolerances() -> sinew::backends::ipopt::IpoptSettings {
+    use sinew::backends::ipopt::{IpoptSettings, OptionValue};
+    let mut s = IpoptSettings {
+        tol: 1e-4,
+        constr_viol_tol: 1e-4,
+        dual_inf_tol: 1e-4,
+        max_iter: 500,
+        print_level: 0,
+        ..IpoptSettings::default()
+    };
+    s.options
+        .insert("compl_inf_tol".into(), OptionValue::Num(1e-4));
+    s
+}
+
+/// Mean total vertical contact force over the phase of a solution (trapezoid over points).
+fn mean_vertical_grf(nlp: &Collocation<MuscleDriven, sinew::ocp::NoTerms>, x: &[f64]) -> f64 {
+    let t = nlp.trajectory(x);
+    let d = nlp.dynamics();
+    let (nx, nu) = (d.nx(), d.nu());
+    let mut y = vec![0.0; d.n_outputs()];
+    let fy: Vec<f64> = t
+        .values
+        .iter()
+        .map(|row| {
+            d.outputs(&row[..nx], &row[nx..nx + nu], &[], &mut y);
+            y[1] + y[4]
+        })
+        .collect();
+    let mut integral = 0.0;
+    for k in 1..t.time.len() {
+        integral += 0.5 * (fy[k] + fy[k - 1]) * (t.time[k] - t.time[k - 1]);
+    }
+    integral / (t.time[t.time.len() - 1] - t.time[0])
+}
+
+/// Moco's example2DWalking on a coarse mesh: tracking converges, its solution seeds the
+/// prediction, which converges too; over a symmetric step the mean vertical GRF equals body
+/// weight (vertical momentum is periodic), and the prediction walks at 1.2 m/s.
+#[test]
+fn walking_tracking_then_prediction_converge() {
+    use sinew::backends::ipopt::IpoptSolver;
+    use sinew::observe::Silent;
+    let Some(mut track) = tracking(8) else { return };
+    let sol = IpoptSolver::new(ipopt_moco_tolerances())
+        .solve(&mut track, &mut Silent)
+        .unwrap();
+    let goals = track.goal_values(&sol.x);
+    println!(
+        "tracking: {:?} in {} its, J = {:.6}, {goals:?}, {:.1} s",
+        sol.status, sol.iterations, sol.objective, sol.timing.total
+    );
+    assert!(sol.converged(), "tracking: {:?}", sol.status);
+    let m = track.dynamics().model();
+    let weight = m.skeleton.total_mass() * 9.80665;
+    let fy = mean_vertical_grf(&track, &sol.x);
+    assert!(
+        (fy / weight - 1.0).abs() < 0.08,
+        "mean vertical GRF {fy:.1} N vs body weight {weight:.1} N"
+    );
+    let guess = track.trajectory(&sol.x);
+
+    let model = track.dynamics().model().clone();
+    let dynamics = walking::dynamics(Arc::new(model), &Feet::gait2d()).unwrap();
+    let phase = walking::prediction_phase(
+        dynamics,
+        1.2,
+        sinew::ocp::Bounds::new(0.4, 0.6),
+        &WalkingOptions::gait2d(),
+    )
+    .unwrap();
+    let settings = CollocationSettings::new(Scheme::HermiteSimpson, 8);
+    let mut pred = Collocation::new(Ocp::new(phase), settings).unwrap();
+    pred.set_guess_trajectory(&guess).unwrap();
+    let sol = IpoptSolver::new(ipopt_moco_tolerances())
+        .solve(&mut pred, &mut Silent)
+        .unwrap();
+    let (t0, tf) = pred.times_of(&sol.x);
+    println!(
+        "prediction: {:?} in {} its, J = {:.6}, tf = {tf:.4} s, {:.1} s",
+        sol.status, sol.iterations, sol.objective, sol.timing.total
+    );
+    assert!(sol.converged(), "prediction: {:?}", sol.status);
+    let t = pred.trajectory(&sol.x);
+    let c = t.column_index("pelvis_tx").unwrap();
+    let speed = (t.values[t.values.len() - 1][c] - t.values[0][c]) / (tf - t0);
+    assert!((speed - 1.2).abs() < 1e-3, "average speed {speed}");
+    assert!((0.4..=0.6).contains(&tf));
+    let fy = mean_vertical_grf(&pred, &sol.x);
+    assert!(
+        (fy / weight - 1.0).abs() < 0.08,
+        "prediction: mean vertical GRF {fy:.1} N vs body weight {weight:.1} N"
     );
 }

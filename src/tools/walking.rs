@@ -230,3 +230,92 @@ pub fn grf_goal(weight: f64, reference: Trajectory, scale: f64) -> Goal {
     }
     Goal::output_tracking(weight, reference, outputs).named("contact")
 }
+
+/// Inputs of a tracking problem.
+#[derive(Clone, Debug)]
+pub struct TrackingInputs {
+    /// Coordinate reference (radians / metres; OpenSim column paths or short names).
+    pub coordinates: Trajectory,
+    /// Low-pass cut-off of the reference (Hz).
+    pub cutoff: f64,
+    /// State tracking weight (values and speeds).
+    pub state_weight: f64,
+    /// Measured GRF (`ground_force_<side>_vx|vy` columns) and its goal weight.
+    pub grf: Option<(Trajectory, f64)>,
+}
+
+/// Moco's tracking problem: state tracking (values and speeds of the filtered reference),
+/// effort `Σ u²`, sagittal GRF tracking divided by body weight `m g` (g = 9.80665 m/s²,
+/// MocoContactTrackingGoal), symmetry; time fixed to the reference's range. Also returns
+/// the processed reference (a guess for the states).
+pub fn tracking_phase(
+    dynamics: MuscleDriven,
+    inputs: &TrackingInputs,
+    opts: &WalkingOptions,
+) -> Result<(WalkingPhase, Trajectory), String> {
+    let reference = filtered_reference(&dynamics, &inputs.coordinates, inputs.cutoff)?;
+    let (t0, tf) = (reference.time[0], *reference.time.last().expect("rows"));
+    let weight_n = dynamics.model().skeleton.total_mass() * 9.80665;
+    let effort = effort_goal(&dynamics, opts.effort_weight, Exponent::Two);
+    let mut phase = base_phase("tracking", dynamics, opts)?
+        .time(Bounds::fixed(t0), Bounds::fixed(tf))
+        .goal(Goal::state_tracking(inputs.state_weight, reference.clone()))
+        .goal(effort);
+    if let Some((grf, w)) = &inputs.grf {
+        phase = phase.goal(grf_goal(*w, grf.clone(), 1.0 / weight_n));
+    }
+    Ok((phase, reference))
+}
+
+/// Moco's prediction problem: effort `Σ |u|³` divided by the forward displacement, average
+/// forward speed `speed` (m/s) as a constraint, symmetry, `t_0 = 0`, `t_f ∈ final_time`.
+pub fn prediction_phase(
+    dynamics: MuscleDriven,
+    speed: f64,
+    final_time: Bounds,
+    opts: &WalkingOptions,
+) -> Result<WalkingPhase, String> {
+    let m = dynamics.model();
+    let fwd = m
+        .coordinate_index(&opts.forward)
+        .ok_or_else(|| format!("the model has no forward coordinate '{}'", opts.forward))?;
+    let fwd_value = format!("{}/value", dynamics.coordinate_path(fwd));
+    let effort = effort_goal(&dynamics, opts.effort_weight, Exponent::Three)
+        .divided_by_displacement(&fwd_value);
+    Ok(base_phase("prediction", dynamics, opts)?
+        .time(Bounds::fixed(0.0), final_time)
+        .goal(effort)
+        .constraint(Constraint::AverageSpeed {
+            state: fwd_value,
+            speed,
+        }))
+}
+
+/// Contact forces of a solution table (`traj` from the transcription: states then controls
+/// per row) in OpenSim external-loads naming: `ground_force_r_vx|vy|vz`,
+/// `ground_force_l_vx|vy|vz` (N, force of the ground on each foot), from the `right`/`left`
+/// output groups of [`dynamics`].
+pub fn grf_table(dynamics: &MuscleDriven, traj: &Trajectory) -> Trajectory {
+    use crate::ocp::PhaseDynamics;
+    let (nx, nu) = (dynamics.nx(), dynamics.nu());
+    let mut y = vec![0.0; dynamics.n_outputs()];
+    let values = traj
+        .values
+        .iter()
+        .map(|row| {
+            dynamics.outputs(&row[..nx], &row[nx..nx + nu], &[], &mut y);
+            y[..6].to_vec()
+        })
+        .collect();
+    let labels = ["r", "l"]
+        .iter()
+        .flat_map(|s| ["x", "y", "z"].map(|a| format!("ground_force_{s}_v{a}")))
+        .collect();
+    Trajectory {
+        name: "grf".into(),
+        in_degrees: false,
+        time: traj.time.clone(),
+        labels,
+        values,
+    }
+}

@@ -327,7 +327,8 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
 
     /// Start from `traj` (any time grid; columns matched by state/control name, OpenSim path
     /// or short coordinate name), interpolated at the point times and clamped into the
-    /// bounds. Variables without a column keep their bounds guess.
+    /// bounds. Free phase times start at the table's first/last time (clamped). Variables
+    /// without a column keep their bounds guess.
     pub fn set_guess_trajectory(&mut self, traj: &Trajectory) -> Result<(), TranscriptionError> {
         if traj.time.is_empty() {
             return Err(TranscriptionError::Guess(
@@ -344,6 +345,14 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             return Err(TranscriptionError::Guess(
                 "no state or control has a column in the guess table".into(),
             ));
+        }
+        // Free phase times start from the table's own time range.
+        let (first, last) = (traj.time[0], traj.time[traj.time.len() - 1]);
+        if let Some(i) = self.layout.t0 {
+            self.guess[i] = self.phase.initial_time.clamp(first);
+        }
+        if let Some(i) = self.layout.tf {
+            self.guess[i] = self.phase.final_time.clamp(last);
         }
         let (t0, tf) = self.times_of(&self.guess);
         let mut row = vec![0.0; traj.labels.len()];

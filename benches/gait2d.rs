@@ -1,0 +1,122 @@
+//! Moco's example2DWalking in sinew (issue #6 item 8): tracking on `N` mesh intervals
+//! (Hermite–Simpson, tolerances 1e-4 as the Moco peer), then prediction from that solution.
+//! Prints one JSON object per problem on stdout and writes the solutions and GRF tables.
+//!
+//! `cargo bench --bench gait2d -- [--intervals N] [--out DIR] [--problem tracking|both]`
+//! (default 50 intervals, `results/gait2d/sinew`). Needs `../shared`. The Moco side:
+//! `benches/peers/moco_gait2d.py`.
+
+use sinew::backends::ipopt::{IpoptSettings, IpoptSolver, OptionValue};
+use sinew::model::import::osim::load_osim;
+use sinew::nlp::Nlp;
+use sinew::observe::ProgressLine;
+use sinew::ocp::{Bounds, Ocp};
+use sinew::tools::walking::{self, Feet, TrackingInputs, WalkingOptions};
+use sinew::trajectory::{storage, write_atomic, Trajectory};
+use sinew::transcription::{Collocation, CollocationSettings, Scheme};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+fn arg(name: &str) -> Option<String> {
+    let a: Vec<String> = std::env::args().collect();
+    a.iter()
+        .position(|x| x == name)
+        .and_then(|i| a.get(i + 1).cloned())
+}
+
+fn ipopt(log: PathBuf) -> IpoptSettings {
+    let mut s = IpoptSettings {
+        tol: 1e-4,
+        constr_viol_tol: 1e-4,
+        dual_inf_tol: 1e-4,
+        max_iter: 1000,
+        print_level: 0,
+        log_file: Some(log),
+        ..IpoptSettings::default()
+    };
+    s.options
+        .insert("compl_inf_tol".into(), OptionValue::Num(1e-4));
+    s
+}
+
+fn write(path: &Path, t: &Trajectory) {
+    write_atomic(path, t.to_sto(&t.name).as_bytes()).expect("write");
+}
+
+fn solve(
+    name: &str,
+    nlp: &mut Collocation<sinew::dynamics::musculoskeletal::MuscleDriven, sinew::ocp::NoTerms>,
+    out: &Path,
+    n: usize,
+) -> Trajectory {
+    let (nv, nc) = (nlp.num_variables(), nlp.num_constraints());
+    let mut progress = ProgressLine::new(std::io::stderr());
+    let t = std::time::Instant::now();
+    let sol = IpoptSolver::new(ipopt(out.join(format!("{name}_solver.log"))))
+        .solve(nlp, &mut progress)
+        .expect("solve");
+    let wall = t.elapsed().as_secs_f64();
+    let goals: serde_json::Map<String, serde_json::Value> = nlp
+        .goal_values(&sol.x)
+        .into_iter()
+        .map(|(k, v)| (k, v.into()))
+        .collect();
+    let traj = nlp.trajectory(&sol.x);
+    write(&out.join(format!("{name}_solution.sto")), &traj);
+    write(
+        &out.join(format!("{name}_grf.sto")),
+        &walking::grf_table(nlp.dynamics(), &traj),
+    );
+    let line = serde_json::json!({
+        "problem": name, "intervals": n, "tool": "sinew",
+        "status": sol.status.to_string(), "success": sol.converged(),
+        "iterations": sol.iterations, "objective": sol.objective, "terms": goals,
+        "wall_s": wall, "evaluation_s": sol.timing.evaluation,
+        "evaluation_share": sol.timing.evaluation / sol.timing.total.max(1e-12),
+        "final_time": nlp.times_of(&sol.x).1,
+        "variables": nv, "constraints": nc,
+        "threads": CollocationSettings::default().threads,
+        "versions": { "sinew": env!("CARGO_PKG_VERSION"), "ipopt": sinew::backends::ipopt::ipopt_version() },
+    });
+    println!("{line}");
+    traj
+}
+
+fn main() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let dir = root.join("../shared/opensim/example2DWalking");
+    if !dir.exists() {
+        eprintln!("gait2d bench: {} not found; skipping", dir.display());
+        return;
+    }
+    let n: usize = arg("--intervals").map_or(50, |v| v.parse().expect("--intervals N"));
+    let out = arg("--out").map_or(root.join("results/gait2d/sinew"), PathBuf::from);
+    std::fs::create_dir_all(&out).expect("out dir");
+    let both = arg("--problem").is_none_or(|p| p == "both");
+    let model = Arc::new(load_osim(dir.join("2D_gait.osim")).expect("model"));
+    let opts = WalkingOptions::gait2d();
+    let inputs = TrackingInputs {
+        coordinates: storage::read(&dir.join("referenceCoordinates.sto")).expect("coords"),
+        cutoff: 6.0,
+        state_weight: 1.0,
+        grf: Some((
+            storage::read(&dir.join("referenceGRF.sto")).expect("grf"),
+            1.0,
+        )),
+    };
+    let dynamics = walking::dynamics(model.clone(), &Feet::gait2d()).expect("dynamics");
+    let (phase, reference) = walking::tracking_phase(dynamics, &inputs, &opts).expect("phase");
+    let settings = CollocationSettings::new(Scheme::HermiteSimpson, n);
+    let mut track = Collocation::new(Ocp::new(phase), settings.clone()).expect("transcribe");
+    track.set_guess_trajectory(&reference).expect("guess");
+    let guess = solve("tracking", &mut track, &out, n);
+    if !both {
+        return;
+    }
+    let dynamics = walking::dynamics(model, &Feet::gait2d()).expect("dynamics");
+    let phase =
+        walking::prediction_phase(dynamics, 1.2, Bounds::new(0.4, 0.6), &opts).expect("phase");
+    let mut pred = Collocation::new(Ocp::new(phase), settings).expect("transcribe");
+    pred.set_guess_trajectory(&guess).expect("guess");
+    solve("prediction", &mut pred, &out, n);
+}
