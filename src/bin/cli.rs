@@ -192,11 +192,17 @@ fn default_run_dir(name: &str) -> PathBuf {
 }
 
 fn solve(file: &Path, out: Option<PathBuf>) -> ExitCode {
+    let text = std::fs::read_to_string(file).unwrap_or_default();
+    if matches!(
+        sinew::spec::study_kind(&text).as_deref(),
+        Some("track" | "predict")
+    ) {
+        return solve_walking(file, &text, out);
+    }
     let problem = match sinew::spec::load(file) {
         Ok(p) => p,
         Err(e) => return fail(2, &e),
     };
-    let text = std::fs::read_to_string(file).unwrap_or_default();
     let out = out.unwrap_or_else(|| default_run_dir(&problem.name));
     let stop = StopFlag::new();
     let handler_flag = stop.clone();
@@ -211,7 +217,38 @@ fn solve(file: &Path, out: Option<PathBuf>) -> ExitCode {
         out.display()
     );
     let mut progress = ProgressLine::new(std::io::stderr());
-    match sinew::tools::run(&problem, &text, &out, &mut progress, stop) {
+    let r = sinew::tools::run(&problem, &text, &out, &mut progress, stop);
+    report(r, &out)
+}
+
+#[cfg(feature = "ipopt")]
+fn solve_walking(file: &Path, text: &str, out: Option<PathBuf>) -> ExitCode {
+    let spec = match sinew::spec::load_walking(file) {
+        Ok(p) => p,
+        Err(e) => return fail(2, &e),
+    };
+    let out = out.unwrap_or_else(|| default_run_dir(&spec.name));
+    let stop = StopFlag::new();
+    let handler_flag = stop.clone();
+    let _ = ctrlc::set_handler(move || {
+        eprintln!("\nsinew: stopping after this iteration (Ctrl-C); results will be written");
+        handler_flag.raise();
+    });
+    eprintln!(
+        "sinew: solving {} ({}) -> {}",
+        file.display(),
+        spec.name,
+        out.display()
+    );
+    let mut progress = ProgressLine::new(std::io::stderr());
+    let r = sinew::tools::walking_study::run(file, &spec, text, &out, &mut progress, stop);
+    report(r, &out)
+}
+
+/// Print the outcome of a solve and choose the exit code (0 solved, 3 not converged but
+/// results written, 2 bad input, 1 other).
+fn report(r: Result<sinew::tools::RunOutcome, sinew::Error>, out: &Path) -> ExitCode {
+    match r {
         Ok(s) => {
             eprintln!(
                 "sinew: {} after {} iterations, objective {:.8e}, max violation {:.2e}, {:.3} s",
@@ -231,4 +268,12 @@ fn solve(file: &Path, out: Option<PathBuf>) -> ExitCode {
         Err(e @ (sinew::Error::Spec(_) | sinew::Error::Backend(_))) => fail(2, &e),
         Err(e) => fail(1, &e),
     }
+}
+
+#[cfg(not(feature = "ipopt"))]
+fn solve_walking(_file: &Path, _text: &str, _out: Option<PathBuf>) -> ExitCode {
+    fail(
+        2,
+        &"walking studies (track/predict) need Ipopt; this sinew was built without it",
+    )
 }

@@ -30,6 +30,7 @@
 
 mod cost;
 mod models;
+pub mod walking;
 
 pub use cost::{CostSpec, TerminalKind};
 pub use models::{AcrobotParams, Arm2Params, MuscleArmParams};
@@ -206,7 +207,37 @@ pub fn load(path: &Path) -> Result<ProblemFile, SpecError> {
 
 /// Parse and validate problem text (`path` is used in messages only).
 pub fn parse(text: &str, path: &Path) -> Result<ProblemFile, SpecError> {
-    let p: ProblemFile = toml::from_str(text).map_err(|e| {
+    let p: ProblemFile = parse_as(text, path)?;
+    p.validate().map_err(|message| SpecError::Invalid {
+        path: path.into(),
+        message,
+    })?;
+    Ok(p)
+}
+
+/// The `[study] kind` of problem text, if it has one (to choose the file type).
+pub fn study_kind(text: &str) -> Option<String> {
+    let v: toml::Table = toml::from_str(text).ok()?;
+    v.get("study")?.get("kind")?.as_str().map(str::to_string)
+}
+
+/// Read, parse and validate a walking problem file ([`walking`]).
+pub fn load_walking(path: &Path) -> Result<walking::WalkingFile, SpecError> {
+    let text = std::fs::read_to_string(path).map_err(|source| SpecError::Read {
+        path: path.into(),
+        source,
+    })?;
+    let w: walking::WalkingFile = parse_as(&text, path)?;
+    w.validate().map_err(|message| SpecError::Invalid {
+        path: path.into(),
+        message,
+    })?;
+    Ok(w)
+}
+
+/// Deserialize `text` as `T`, mapping errors to `file:line:col` messages.
+fn parse_as<T: serde::de::DeserializeOwned>(text: &str, path: &Path) -> Result<T, SpecError> {
+    toml::from_str(text).map_err(|e| {
         let (line, col) = e.span().map(|s| line_col(text, s.start)).unwrap_or((1, 1));
         let mut message = explain(e.message(), text, line);
         if message.starts_with("unknown key") {
@@ -222,12 +253,7 @@ pub fn parse(text: &str, path: &Path) -> Result<ProblemFile, SpecError> {
             col,
             message,
         }
-    })?;
-    p.validate().map_err(|message| SpecError::Invalid {
-        path: path.into(),
-        message,
-    })?;
-    Ok(p)
+    })
 }
 
 /// Rewrite serde's "unknown field `x`, expected one of `a`, `b`" as "unknown key 'x' in

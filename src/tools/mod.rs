@@ -13,6 +13,8 @@ pub mod inverse_dynamics;
 pub mod model_report;
 pub mod static_opt;
 pub mod walking;
+#[cfg(feature = "ipopt")]
+pub mod walking_study;
 
 use crate::dynamics::cost::{QuadraticCost, ReachCost, Residual};
 use crate::dynamics::{Dynamics, OdeOcp};
@@ -173,11 +175,11 @@ fn node_table(name: &str, time: Vec<f64>, labels: Vec<String>, rows: Vec<Vec<f64
     }
 }
 
-fn write_file(path: &Path, bytes: &[u8]) -> Result<(), Error> {
+pub(crate) fn write_file(path: &Path, bytes: &[u8]) -> Result<(), Error> {
     write_atomic(path, bytes).map_err(|e| Error::io(path, e))
 }
 
-fn versions() -> serde_json::Value {
+pub(crate) fn versions() -> serde_json::Value {
     #[cfg(feature = "ipopt")]
     let ipopt = crate::backends::ipopt::ipopt_version();
     #[cfg(not(feature = "ipopt"))]

@@ -1,0 +1,288 @@
+//! Problem files of walking studies (`[study] kind = "track"` or `"predict"`): one step of
+//! gait with left/right symmetry on a muscle-driven model ([`crate::tools::walking`]).
+//!
+//! ```toml
+//! name = "gait2d-predict"
+//! [study]
+//! kind = "predict"                    # or "track"
+//! [model]
+//! file = "gait2d.model.toml"          # .osim or sinew model file, relative to this file
+//! [walking]
+//! forward = "pelvis_tx"               # coordinate that advances (no value symmetry)
+//! right_foot = ["heel_r", "toe_r"]    # contact spheres summed into the right GRF
+//! left_foot = ["heel_l", "toe_l"]
+//! [problem]
+//! intervals = 25
+//! transcription = "hermite-simpson"   # or "trapezoidal"
+//! final_time = [0.4, 0.6]             # s: [lo, hi] free, or one number; track: reference range
+//! speed = 1.2                         # m/s, average forward speed (predict)
+//! [[bounds]]                          # by coordinate name; unit "deg" (default "rad") or "m"
+//! coordinate = "knee_angle_r"
+//! range = [-50, 0]
+//! unit = "deg"
+//! [[goal]]
+//! kind = "effort"                     # Σ|u|^p over excitations and actuator controls
+//! weight = 10
+//! exponent = 3
+//! divide_by_displacement = true       # by the forward displacement
+//! [[goal]]                            # track only:
+//! kind = "state-tracking"             # coordinate values and speeds of the filtered reference
+//! reference = "coordinates.sto"
+//! lowpass_hz = 6
+//! [[goal]]
+//! kind = "contact-tracking"           # sagittal GRF per foot, divided by body weight
+//! reference = "grf.sto"
+//! [guess]
+//! file = "previous/solution.sto"      # optional: any mesh (interpolated); default: the
+//!                                     # tracking reference (track) or the bounds (predict)
+//! [solver.ipopt]
+//! tol = 1e-4
+//! ```
+
+use super::SolverSpec;
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+
+/// A walking problem file.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WalkingFile {
+    /// Short name (run directory).
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// `[study]`.
+    pub study: WalkingStudy,
+    /// `[model]`.
+    pub model: ModelFileSpec,
+    /// `[walking]`.
+    pub walking: WalkingSpec,
+    /// `[problem]`.
+    pub problem: WalkingProblem,
+    /// `[[bounds]]`.
+    #[serde(default)]
+    pub bounds: Vec<CoordinateBounds>,
+    /// `[[goal]]`.
+    #[serde(default, rename = "goal")]
+    pub goals: Vec<GoalSpec>,
+    /// `[guess]`.
+    #[serde(default)]
+    pub guess: GuessSpec,
+    /// `[solver]`.
+    #[serde(default)]
+    pub solver: SolverSpec,
+}
+
+/// `[study]` of a walking file.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WalkingStudy {
+    /// Tracking or prediction.
+    pub kind: WalkingKind,
+}
+
+/// What a walking study solves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WalkingKind {
+    /// Track measured coordinates (and GRF) over their time range.
+    Track,
+    /// Predict a step at a given average speed, free duration.
+    Predict,
+}
+
+/// `[model]`: a file.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelFileSpec {
+    /// `.osim` or sinew `.toml` model, relative to the problem file.
+    pub file: PathBuf,
+}
+
+/// `[walking]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WalkingSpec {
+    /// The coordinate that advances.
+    #[serde(default = "default_forward")]
+    pub forward: String,
+    /// Right-foot contact spheres.
+    pub right_foot: Vec<String>,
+    /// Left-foot contact spheres.
+    pub left_foot: Vec<String>,
+}
+
+fn default_forward() -> String {
+    "pelvis_tx".into()
+}
+
+/// A number or `[lo, hi]`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum TimeSpec {
+    /// Fixed.
+    Fixed(f64),
+    /// Free within bounds.
+    Range([f64; 2]),
+}
+
+/// `[problem]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WalkingProblem {
+    /// Mesh intervals.
+    pub intervals: usize,
+    /// Scheme.
+    #[serde(default = "default_hs")]
+    pub transcription: crate::transcription::Scheme,
+    /// Final time (s); tracking uses the reference's range when absent.
+    #[serde(default)]
+    pub final_time: Option<TimeSpec>,
+    /// Average forward speed (m/s; prediction).
+    #[serde(default)]
+    pub speed: Option<f64>,
+}
+
+fn default_hs() -> crate::transcription::Scheme {
+    crate::transcription::Scheme::HermiteSimpson
+}
+
+/// Unit of a bound.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Unit {
+    /// Radians (or metres for translations).
+    #[default]
+    Rad,
+    /// Degrees (rotational coordinates only).
+    Deg,
+    /// Metres (translational coordinates).
+    M,
+}
+
+/// `[[bounds]]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CoordinateBounds {
+    /// Coordinate name.
+    pub coordinate: String,
+    /// `[lo, hi]` in `unit`.
+    pub range: [f64; 2],
+    /// Unit of `range`.
+    #[serde(default)]
+    pub unit: Unit,
+}
+
+/// `[[goal]]`, selected by `kind`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum GoalSpec {
+    /// `w ∫ Σ |u|^p dt` (÷ forward displacement).
+    Effort {
+        /// Weight.
+        weight: f64,
+        /// 2 or 3.
+        #[serde(default = "two")]
+        exponent: u8,
+        /// Divide by the forward displacement.
+        #[serde(default)]
+        divide_by_displacement: bool,
+    },
+    /// Coordinate values and speeds of a reference table.
+    StateTracking {
+        /// Weight.
+        #[serde(default = "one")]
+        weight: f64,
+        /// `.sto`/`.mot` file, relative to the problem file.
+        reference: PathBuf,
+        /// Low-pass cut-off (Hz).
+        #[serde(default = "six")]
+        lowpass_hz: f64,
+    },
+    /// Sagittal GRF per foot against `ground_force_<r|l>_vx|vy` columns, ÷ body weight.
+    ContactTracking {
+        /// Weight.
+        #[serde(default = "one")]
+        weight: f64,
+        /// GRF `.sto`/`.mot`, relative to the problem file.
+        reference: PathBuf,
+    },
+}
+
+fn two() -> u8 {
+    2
+}
+fn one() -> f64 {
+    1.0
+}
+fn six() -> f64 {
+    6.0
+}
+
+/// `[guess]`.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GuessSpec {
+    /// A solution table to start from (relative to the problem file).
+    #[serde(default)]
+    pub file: Option<PathBuf>,
+}
+
+impl WalkingFile {
+    /// Check values that parse but make no sense together; the message names the key.
+    pub fn validate(&self) -> Result<(), String> {
+        if self.problem.intervals < 2 {
+            return Err("problem.intervals: at least 2".into());
+        }
+        for (k, b) in self.bounds.iter().enumerate() {
+            if !(b.range[0] <= b.range[1]) {
+                return Err(format!(
+                    "bounds #{} ({}): range [{}, {}] has lower > upper",
+                    k + 1,
+                    b.coordinate,
+                    b.range[0],
+                    b.range[1]
+                ));
+            }
+        }
+        for (k, g) in self.goals.iter().enumerate() {
+            let bad = |m: &str| Err(format!("goal #{}: {m}", k + 1));
+            match g {
+                GoalSpec::Effort {
+                    weight, exponent, ..
+                } => {
+                    if *exponent != 2 && *exponent != 3 {
+                        return bad("exponent must be 2 or 3");
+                    }
+                    if !(*weight >= 0.0) {
+                        return bad("weight must be ≥ 0");
+                    }
+                }
+                GoalSpec::StateTracking { .. } | GoalSpec::ContactTracking { .. }
+                    if self.study.kind == WalkingKind::Predict =>
+                {
+                    return bad("tracking goals need study.kind = \"track\"");
+                }
+                _ => {}
+            }
+        }
+        match self.study.kind {
+            WalkingKind::Predict if self.problem.speed.is_none() => {
+                Err("problem.speed: a prediction needs an average speed (m/s)".into())
+            }
+            WalkingKind::Predict if self.problem.final_time.is_none() => {
+                Err("problem.final_time: a prediction needs a final time or [lo, hi]".into())
+            }
+            WalkingKind::Track
+                if !self
+                    .goals
+                    .iter()
+                    .any(|g| matches!(g, GoalSpec::StateTracking { .. })) =>
+            {
+                Err("goal: a tracking study needs a kind = \"state-tracking\" goal".into())
+            }
+            _ => Ok(()),
+        }
+    }
+}

@@ -1,0 +1,262 @@
+//! `study.kind = "track" | "predict"`: a walking problem file ([`crate::spec::walking`]) →
+//! [`crate::tools::walking`] phase → Hermite–Simpson collocation → Ipopt, with the run
+//! directory of every study plus `grf.sto` (model GRF per foot), `reference.sto` and
+//! `grf_reference.sto` (what was tracked) for plots.
+
+use super::{versions, write_file, RunOutcome};
+use crate::backends::ipopt::IpoptSolver;
+use crate::dynamics::musculoskeletal::MuscleDriven;
+use crate::model::{Model, MotionType};
+use crate::nlp::Nlp;
+use crate::observe::{Observe, StopFlag};
+use crate::ocp::{Bounds, Constraint, Exponent, Goal, NoTerms, Ocp};
+use crate::spec::walking::{GoalSpec, TimeSpec, Unit, WalkingFile, WalkingKind};
+use crate::spec::SpecError;
+use crate::tools::walking::{self, Feet, WalkingOptions, WalkingPhase};
+use crate::trajectory::{storage, Trajectory};
+use crate::transcription::{Collocation, CollocationSettings, MeshSpec};
+use crate::Error;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+fn invalid(file: &Path, message: String) -> Error {
+    Error::Spec(SpecError::Invalid {
+        path: file.into(),
+        message,
+    })
+}
+
+/// Load the model named by `[model] file` (relative to the problem file's directory).
+pub fn load_model(file: &Path, spec: &WalkingFile) -> Result<Model, Error> {
+    let path = resolve(file, &spec.model.file);
+    match path.extension().and_then(|e| e.to_str()) {
+        #[cfg(feature = "osim")]
+        Some("osim") => crate::model::import::osim::load_osim(&path)
+            .map_err(|e| invalid(file, format!("model.file: {e}"))),
+        _ => Err(invalid(
+            file,
+            format!(
+                "model.file: '{}': expected an .osim model",
+                spec.model.file.display()
+            ),
+        )),
+    }
+}
+
+fn resolve(file: &Path, rel: &Path) -> PathBuf {
+    file.parent().unwrap_or(Path::new(".")).join(rel)
+}
+
+fn read_table(file: &Path, rel: &Path, key: &str) -> Result<Trajectory, Error> {
+    storage::read(&resolve(file, rel)).map_err(|e| invalid(file, format!("{key}: {e}")))
+}
+
+/// Coordinate bounds in SI units; `deg` only on rotational coordinates.
+fn options(file: &Path, spec: &WalkingFile, model: &Model) -> Result<WalkingOptions, Error> {
+    let mut opts = WalkingOptions {
+        bounds: Vec::new(),
+        effort_weight: 0.0,
+        forward: spec.walking.forward.clone(),
+    };
+    for (k, b) in spec.bounds.iter().enumerate() {
+        let i = model.coordinate_index(&b.coordinate).ok_or_else(|| {
+            invalid(
+                file,
+                format!(
+                    "bounds #{}: the model has no coordinate '{}'",
+                    k + 1,
+                    b.coordinate
+                ),
+            )
+        })?;
+        let rotational = model.motion_types[i] == MotionType::Rotational;
+        let scale = match (b.unit, rotational) {
+            (Unit::Deg, true) => std::f64::consts::PI / 180.0,
+            (Unit::Deg, false) | (Unit::M, true) => {
+                return Err(invalid(
+                    file,
+                    format!(
+                        "bounds #{} ({}): unit {:?} does not fit a {} coordinate",
+                        k + 1,
+                        b.coordinate,
+                        b.unit,
+                        if rotational {
+                            "rotational"
+                        } else {
+                            "translational"
+                        }
+                    ),
+                ))
+            }
+            _ => 1.0,
+        };
+        opts.bounds
+            .push((b.coordinate.clone(), b.range[0] * scale, b.range[1] * scale));
+    }
+    Ok(opts)
+}
+
+/// The phase and (for tracking) the reference tables.
+fn phase(
+    file: &Path,
+    spec: &WalkingFile,
+    model: Arc<Model>,
+) -> Result<(WalkingPhase, Vec<(&'static str, Trajectory)>), Error> {
+    let feet = Feet {
+        right: spec.walking.right_foot.clone(),
+        left: spec.walking.left_foot.clone(),
+    };
+    let bad = |e: String| invalid(file, e);
+    let opts = options(file, spec, &model)?;
+    let dynamics = walking::dynamics(model.clone(), &feet).map_err(|e| bad(e.to_string()))?;
+    let fwd = model
+        .coordinate_index(&opts.forward)
+        .ok_or_else(|| bad(format!("walking.forward: no coordinate '{}'", opts.forward)))?;
+    let fwd_value = format!("{}/value", dynamics.coordinate_path(fwd));
+    let mut goals = Vec::new();
+    let mut tables = Vec::new();
+    for (k, g) in spec.goals.iter().enumerate() {
+        let key = format!("goal #{}", k + 1);
+        goals.push(match g {
+            GoalSpec::Effort {
+                weight,
+                exponent,
+                divide_by_displacement,
+            } => {
+                let p = if *exponent == 3 {
+                    Exponent::Three
+                } else {
+                    Exponent::Two
+                };
+                let e = walking::effort_goal(&dynamics, *weight, p);
+                if *divide_by_displacement {
+                    e.divided_by_displacement(&fwd_value)
+                } else {
+                    e
+                }
+            }
+            GoalSpec::StateTracking {
+                weight,
+                reference,
+                lowpass_hz,
+            } => {
+                let raw = read_table(file, reference, &format!("{key} reference"))?;
+                let r = walking::filtered_reference(&dynamics, &raw, *lowpass_hz)
+                    .map_err(|e| bad(format!("{key}: {e}")))?;
+                tables.push(("reference", r.clone()));
+                Goal::state_tracking(*weight, r).named("state_tracking")
+            }
+            GoalSpec::ContactTracking { weight, reference } => {
+                let grf = read_table(file, reference, &format!("{key} reference"))?;
+                tables.push(("grf_reference", grf.clone()));
+                let w = model.skeleton.total_mass() * 9.80665;
+                walking::grf_goal(*weight, grf, 1.0 / w)
+            }
+        });
+    }
+    let mut phase = walking::base_phase(&spec.name, dynamics, &opts).map_err(bad)?;
+    let (t0, tf) = match (spec.study.kind, spec.problem.final_time) {
+        (_, Some(TimeSpec::Fixed(t))) => (Bounds::fixed(0.0), Bounds::fixed(t)),
+        (_, Some(TimeSpec::Range([lo, hi]))) => (Bounds::fixed(0.0), Bounds::new(lo, hi)),
+        (WalkingKind::Track, None) => {
+            let r = &tables
+                .iter()
+                .find(|t| t.0 == "reference")
+                .expect("validated")
+                .1;
+            let last = r.time[r.time.len() - 1];
+            (Bounds::fixed(r.time[0]), Bounds::fixed(last))
+        }
+        (WalkingKind::Predict, None) => unreachable!("validated"),
+    };
+    phase = phase.time(t0, tf);
+    for g in goals {
+        phase = phase.goal(g);
+    }
+    if let Some(speed) = spec.problem.speed {
+        phase = phase.constraint(Constraint::AverageSpeed {
+            state: fwd_value,
+            speed,
+        });
+    }
+    Ok((phase, tables))
+}
+
+/// Solve a walking file and write the run directory (`problem.toml` is written by the
+/// caller's generic path: here `source_text`).
+pub fn run(
+    file: &Path,
+    spec: &WalkingFile,
+    source_text: &str,
+    out_dir: &Path,
+    observer: &mut dyn Observe,
+    stop: StopFlag,
+) -> Result<RunOutcome, Error> {
+    std::fs::create_dir_all(out_dir).map_err(|e| Error::io(out_dir, e))?;
+    write_file(&out_dir.join("problem.toml"), source_text.as_bytes())?;
+    let model = Arc::new(load_model(file, spec)?);
+    let (phase, tables) = phase(file, spec, model)?;
+    let settings = CollocationSettings {
+        scheme: spec.problem.transcription,
+        mesh: MeshSpec::Uniform(spec.problem.intervals),
+        ..CollocationSettings::default()
+    };
+    let mut nlp = Collocation::new(Ocp::new(phase), settings)?;
+    if let Some(g) = &spec.guess.file {
+        let t = read_table(file, g, "guess.file")?;
+        nlp.set_guess_trajectory(&t)?;
+    } else if let Some((_, r)) = tables.iter().find(|t| t.0 == "reference") {
+        nlp.set_guess_trajectory(r)?;
+    }
+    for (name, t) in &tables {
+        write_file(
+            &out_dir.join(format!("{name}.sto")),
+            t.to_sto(name).as_bytes(),
+        )?;
+    }
+    let mut ipopt = spec.solver.ipopt.clone();
+    ipopt.log_file = Some(out_dir.join("solver.log"));
+    let sol = IpoptSolver::new(ipopt)
+        .with_stop_flag(stop)
+        .solve(&mut nlp, observer)?;
+    write_outputs(&mut nlp, sol, spec, out_dir)
+}
+
+fn write_outputs(
+    nlp: &mut Collocation<MuscleDriven, NoTerms>,
+    sol: crate::nlp::NlpSolution,
+    spec: &WalkingFile,
+    out_dir: &Path,
+) -> Result<RunOutcome, Error> {
+    let out = nlp.solution(sol, 10);
+    let traj = &out.phases[0];
+    write_file(
+        &out_dir.join("solution.sto"),
+        traj.to_sto(&spec.name).as_bytes(),
+    )?;
+    write_file(&out_dir.join("solution.csv"), traj.to_csv().as_bytes())?;
+    let grf = walking::grf_table(nlp.dynamics(), traj);
+    write_file(&out_dir.join("grf.sto"), grf.to_sto("grf").as_bytes())?;
+    let mut summary = out.summary(&*nlp as &dyn Nlp);
+    summary["problem"] = spec.name.clone().into();
+    summary["study"] = match spec.study.kind {
+        WalkingKind::Track => "track",
+        WalkingKind::Predict => "predict",
+    }
+    .into();
+    summary["final_time"] = nlp.times_of(&out.nlp.x).1.into();
+    summary["versions"] = versions();
+    let text = serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n";
+    write_file(&out_dir.join("summary.json"), text.as_bytes())?;
+    let s = &out.nlp;
+    Ok(RunOutcome {
+        converged: s.converged(),
+        status: s.status.to_string(),
+        message: s.message.clone(),
+        objective: s.objective,
+        violation: s.constraint_violation,
+        iterations: s.iterations,
+        total_s: s.timing.total,
+        evaluation_s: s.timing.evaluation,
+    })
+}
