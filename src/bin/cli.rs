@@ -40,7 +40,7 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// Work with musculoskeletal model files (OpenSim .osim).
+    /// Work with musculoskeletal model files (OpenSim .osim or sinew .toml).
     Model {
         #[command(subcommand)]
         command: ModelCommand,
@@ -51,7 +51,7 @@ enum Command {
 enum ModelCommand {
     /// Bodies, joints, coordinates, muscles, contacts, actuators and import warnings.
     Inspect {
-        /// The model file (.osim).
+        /// The model file (.osim, or .toml for a sinew model file).
         model: PathBuf,
         /// Print JSON instead of text.
         #[arg(long)]
@@ -59,7 +59,7 @@ enum ModelCommand {
     },
     /// Muscle lengths, moment arms and inverse dynamics (gravity only) for each row of a states file.
     Eval {
-        /// The model file (.osim).
+        /// The model file (.osim, or .toml for a sinew model file).
         model: PathBuf,
         /// States: .sto, .mot or .csv with coordinate values (optional /speed, /accel columns).
         #[arg(long)]
@@ -67,6 +67,13 @@ enum ModelCommand {
         /// Output CSV.
         #[arg(long)]
         out: PathBuf,
+    },
+    /// Convert a model (.osim or .toml) to a sinew model file (.toml) that loads to the same numbers.
+    Convert {
+        /// Input model.
+        input: PathBuf,
+        /// Output .toml.
+        output: PathBuf,
     },
 }
 
@@ -121,13 +128,37 @@ fn inverse_dynamics(_setup: &Path, _out: Option<PathBuf>) -> ExitCode {
     fail(2, &"`sinew id` needs OpenSim import (feature `osim`)")
 }
 
+/// Load a model file by extension: `.toml` is a sinew model file, anything else `.osim`.
+#[cfg(feature = "osim")]
+fn load_model(path: &Path) -> Result<sinew::model::Model, String> {
+    if path.extension().is_some_and(|e| e == "toml") {
+        sinew::model::file::load(path).map_err(|e| e.to_string())
+    } else {
+        sinew::model::import::osim::load_osim(path).map_err(|e| e.to_string())
+    }
+}
+
 #[cfg(feature = "osim")]
 fn model_command(command: ModelCommand) -> ExitCode {
-    use sinew::model::import::osim::load_osim;
     use sinew::tools::model_report::{eval_header, evaluate, summarize};
     match command {
+        ModelCommand::Convert { input, output } => {
+            let m = match load_model(&input) {
+                Ok(m) => m,
+                Err(e) => return fail(2, &e),
+            };
+            let mut header = format!("sinew model file converted from {}", input.display());
+            for w in &m.warnings {
+                header.push_str(&format!("\nimport warning: {}", w.replace('\n', " ")));
+            }
+            if let Err(e) = sinew::model::file::write(&m, &output, &header) {
+                return fail(1, &e);
+            }
+            eprintln!("sinew: wrote {}", output.display());
+            ExitCode::SUCCESS
+        }
         ModelCommand::Inspect { model, json } => {
-            let m = match load_osim(&model) {
+            let m = match load_model(&model) {
                 Ok(m) => m,
                 Err(e) => return fail(2, &e),
             };
@@ -143,7 +174,7 @@ fn model_command(command: ModelCommand) -> ExitCode {
             ExitCode::SUCCESS
         }
         ModelCommand::Eval { model, states, out } => {
-            let m = match load_osim(&model) {
+            let m = match load_model(&model) {
                 Ok(m) => m,
                 Err(e) => return fail(2, &e),
             };

@@ -255,6 +255,16 @@ impl PiecewiseLinear {
         })
     }
 
+    /// Knot abscissae.
+    pub fn x(&self) -> &[f64] {
+        &self.x
+    }
+
+    /// Knot ordinates.
+    pub fn y(&self) -> &[f64] {
+        &self.y
+    }
+
     fn eval_d2<T: Real>(&self, x: T) -> (T, T, T) {
         let k = piece(&self.x, x.re());
         let s = self.slope[k];

@@ -92,6 +92,11 @@ impl CoordinateLimitForce {
         })
     }
 
+    /// The limit's parameters (SI units).
+    pub fn params(&self) -> &LimitParameters {
+        &self.p
+    }
+
     /// Velocity index of the coordinate.
     pub fn coordinate_index(&self) -> usize {
         self.v_index

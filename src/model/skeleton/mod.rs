@@ -68,7 +68,7 @@ pub use data::SkeletonData;
 pub use derivatives::DerivativeData;
 pub use joint::{JointKind, SpatialTransform, TransformAxis};
 
-use joint::JointModel;
+pub(crate) use joint::JointModel;
 use nalgebra::{Matrix3, Vector3};
 use thiserror::Error;
 
