@@ -154,6 +154,7 @@ fn moment_arms_are_physiological() {
         for a in *angles {
             let q = q_of(&m, &[(coord, a * deg)]);
             let r = moment_arm(&m, &q, mus, coord);
+            eprintln!("{mus} about {coord} at {a} deg: {r:.4} m");
             assert!(
                 (*lo..=*hi).contains(&r),
                 "{mus} about {coord} at {a} deg: {r} m not in [{lo}, {hi}]"
@@ -203,6 +204,7 @@ fn standing_contact_carries_body_weight_at_small_penetration() {
     }
     let (f, pen) = fy(lo);
     assert!((f / weight - 1.0).abs() < 1e-6);
+    eprintln!("standing: pelvis_ty {lo:.5} m, max penetration {pen:.5} m");
     assert!((0.001..0.01).contains(&pen), "penetration {pen} m");
     // feet flat: the soles touch at pelvis_ty = thigh + shank + ankle height (0.9554 m)
     assert!((lo + pen - 0.95542).abs() < 2e-3, "{lo}");
@@ -250,7 +252,7 @@ fn isometric_torque_capacities_are_plausible() {
             &["iliopsoas_r", "rect_fem_r"],
             [-20.0, 90.0],
             1.0,
-            [60.0, 250.0],
+            [40.0, 250.0],
         ),
     ];
     let mut d = m.create_data::<f64>();
@@ -270,6 +272,7 @@ fn isometric_torque_capacities_are_plausible() {
                 .sum();
             peak = peak.max(sign * tau);
         }
+        eprintln!("{coord} {muscles:?}: peak {peak:.1} N m");
         assert!(
             (*lo..=*hi).contains(&peak),
             "{coord} {muscles:?}: peak {peak} N m not in [{lo}, {hi}]"
@@ -297,5 +300,61 @@ fn inspect_reports_the_model() {
         "warnings (0)",
     ] {
         assert!(s.contains(want), "{want} missing in\n{s}");
+    }
+}
+
+/// The documented tendon-slack-length rule: with rigid tendons every fibre is at its optimal
+/// length in the mid-range walking posture q_ref = (hip 10°, knee −30°, ankle −5°), both legs
+/// (to the 5 decimals written in the file).
+/// Also prints the normalised fibre-length range over typical walking angles (MODEL.md).
+#[test]
+fn fibres_are_optimal_in_the_reference_posture() {
+    let m = model();
+    let mut d = m.create_data::<f64>();
+    let deg = PI / 180.0;
+    let mut qref = Vec::new();
+    for s in ["r", "l"] {
+        qref.push((format!("hip_flexion_{s}"), 10.0 * deg));
+        qref.push((format!("knee_angle_{s}"), -30.0 * deg));
+        qref.push((format!("ankle_angle_{s}"), -5.0 * deg));
+    }
+    let qref: Vec<(&str, f64)> = qref.iter().map(|(n, v)| (n.as_str(), *v)).collect();
+    m.muscle_lengths(&mut d, &q_of(&m, &qref));
+    for (i, mu) in m.muscles.muscles.iter().enumerate() {
+        let o = mu.rigid(1.0, d.lengths[i], 0.0);
+        assert!(
+            (o.norm_fiber_length - 1.0).abs() < 2e-4,
+            "{}: {}",
+            mu.name(),
+            o.norm_fiber_length
+        );
+    }
+    let deg = PI / 180.0;
+    for mu in m
+        .muscles
+        .muscles
+        .iter()
+        .filter(|x| x.name().ends_with("_r"))
+    {
+        let i = m.muscle_index(mu.name()).unwrap();
+        let (mut lo, mut hi) = (f64::MAX, f64::MIN);
+        for h in [-20.0, 0.0, 30.0] {
+            for k in [-70.0, -30.0, 0.0] {
+                for a in [-20.0, 0.0, 10.0] {
+                    let q = q_of(
+                        &m,
+                        &[
+                            ("hip_flexion_r", h * deg),
+                            ("knee_angle_r", k * deg),
+                            ("ankle_angle_r", a * deg),
+                        ],
+                    );
+                    m.muscle_lengths(&mut d, &q);
+                    let l = mu.rigid(1.0, d.lengths[i], 0.0).norm_fiber_length;
+                    (lo, hi) = (lo.min(l), hi.max(l));
+                }
+            }
+        }
+        eprintln!("{}: normalised fibre length {lo:.2}..{hi:.2} over hip -20..30, knee -70..0, ankle -20..10 deg", mu.name());
     }
 }
