@@ -218,7 +218,9 @@ fn standing_contact_carries_body_weight_at_small_penetration() {
 #[test]
 fn isometric_torque_capacities_are_plausible() {
     let m = model();
-    let cases: &[(&str, &[&str], [f64; 2], f64, [f64; 2])] = &[
+    // (coordinate, muscles, angle range in deg, sign of the torque, [min, max] N·m)
+    type Case<'a> = (&'a str, &'a [&'a str], [f64; 2], f64, [f64; 2]);
+    let cases: &[Case] = &[
         (
             "knee_angle_r",
             &["vasti_r", "rect_fem_r"],
@@ -357,4 +359,61 @@ fn fibres_are_optimal_in_the_reference_posture() {
         }
         eprintln!("{}: normalised fibre length {lo:.2}..{hi:.2} over hip -20..30, knee -70..0, ankle -20..10 deg", mu.name());
     }
+}
+
+/// Exact (dual-number) moment arms equal central differences of the path lengths.
+#[test]
+fn moment_arms_match_numdiff_of_lengths() {
+    let m = model();
+    let (nq, nm) = (m.nq(), m.nm());
+    let deg = PI / 180.0;
+    let q = q_of(
+        &m,
+        &[
+            ("hip_flexion_r", 25.0 * deg),
+            ("knee_angle_r", -40.0 * deg),
+            ("ankle_angle_r", 8.0 * deg),
+            ("hip_flexion_l", -10.0 * deg),
+            ("knee_angle_l", -5.0 * deg),
+            ("ankle_angle_l", -15.0 * deg),
+            ("pelvis_tilt", 0.1),
+        ],
+    );
+    let mut dd = m.create_data::<num_dual::Dual64>();
+    let (mut l, mut r) = (vec![0.0; nm], vec![0.0; nm * nq]);
+    m.moment_arms(&mut dd, &q, &mut l, &mut r);
+    let mut d = m.create_data::<f64>();
+    for i in 0..nm {
+        let g = sinew::numdiff::gradient(
+            |x| {
+                m.muscle_lengths(&mut d, x);
+                d.lengths[i]
+            },
+            &q,
+        );
+        for j in 0..nq {
+            assert!(
+                (r[i * nq + j] + g[j]).abs() < 1e-6,
+                "muscle {i} coordinate {j}: {} vs {}",
+                r[i * nq + j],
+                -g[j]
+            );
+        }
+    }
+}
+
+/// The documented option: the same file with compliant tendons loads and has them.
+#[test]
+fn compliant_tendon_option_loads() {
+    let p =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/gait2d/gait2d.model.toml");
+    let text = std::fs::read_to_string(&p)
+        .unwrap()
+        .replace("tendon = \"rigid\"", "tendon = \"compliant\"");
+    let m = file::parse(&text, &p).unwrap();
+    assert!(m
+        .muscles
+        .muscles
+        .iter()
+        .all(|x| x.params.tendon == sinew::model::muscle::TendonModel::CompliantTendonForce));
 }

@@ -109,7 +109,12 @@ fn outputs(
 
 fn roundtrip(rel: &str) {
     let Some(p) = shared::shared(rel) else { return };
-    let osim = load_osim(&p).unwrap();
+    same_numbers_after_writing(&load_osim(&p).unwrap(), rel);
+}
+
+/// Write `osim` (any model), load the text back and compare everything.
+fn same_numbers_after_writing(osim: &Model, rel: &str) {
+    let osim = osim.clone();
     let text = file::to_toml(&osim, "test").unwrap();
     let toml = file::parse(&text, Path::new("converted.toml")).unwrap_or_else(|e| panic!("{e}"));
     assert!(toml.warnings.is_empty(), "{:?}", toml.warnings);
@@ -169,6 +174,13 @@ fn roundtrip(rel: &str) {
     for (x, y) in ea.iter().zip(&eb) {
         close(&format!("{rel} eval"), x, y);
     }
+}
+
+#[test]
+fn native_gait2d_rewritten_gives_the_same_numbers() {
+    // anthropometry/composite bodies and _deg keys are written back as explicit SI numbers
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/gait2d/gait2d.model.toml");
+    same_numbers_after_writing(&file::load(&p).unwrap(), "gait2d");
 }
 
 #[test]

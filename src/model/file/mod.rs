@@ -88,9 +88,13 @@
 //! Motion types: pin, planar rz, universal, ball, and custom coordinates driving a rotation
 //! axis are rotational; everything else is translational. Path-point coordinates index `q`.
 
+mod bodies;
 mod build;
 mod forces;
+mod joints;
+mod muscles;
 mod schema;
+mod schema_forces;
 #[cfg(test)]
 mod tests;
 mod write;

@@ -136,6 +136,14 @@ fn skeleton(m: &Model, o: &mut String) {
         );
     }
     for b in 1..sk.n_bodies() {
+        joint(m, b, o);
+    }
+}
+
+/// One `[[joint]]` table (the joint moving body `b`).
+fn joint(m: &Model, b: usize, o: &mut String) {
+    let sk = &m.skeleton;
+    {
         let n = &sk.nodes[b];
         let (kind, axis_line) = match &n.joint {
             JointModel::Weld => ("weld", String::new()),
@@ -270,33 +278,37 @@ fn muscle(
         f(a.deactivation_time_constant),
         arr(&[a.min_excitation, a.max_excitation])
     );
-    let body = |b: usize| s(&m.skeleton.body(b).name);
     for pt in &pp.points {
-        let line = match pt {
-            PathPoint::Fixed { body: b, location } => {
-                format!("{{ body = {}, location = {} }}", body(*b), v3(location))
-            }
-            PathPoint::Conditional {
-                body: b,
-                location,
-                coordinate,
-                range,
-            } => format!(
-                "{{ body = {}, location = {}, coordinate = {}, range = {} }}",
-                body(*b),
-                v3(location),
-                s(&qname[*coordinate]),
-                arr(&[range.0, range.1])
-            ),
-            PathPoint::Moving { body: b, location } => {
-                let c: Vec<String> = location.iter().map(|c| moving(c, qname)).collect();
-                format!("{{ body = {}, moving = [{}] }}", body(*b), c.join(", "))
-            }
-        };
-        let _ = writeln!(o, "  {line},");
+        let _ = writeln!(o, "  {},", point(m, pt, qname));
     }
     let _ = writeln!(o, "]\n");
     Ok(())
+}
+
+/// One path point as an inline table.
+fn point(m: &Model, pt: &PathPoint, qname: &[String]) -> String {
+    let body = |b: usize| s(&m.skeleton.body(b).name);
+    match pt {
+        PathPoint::Fixed { body: b, location } => {
+            format!("{{ body = {}, location = {} }}", body(*b), v3(location))
+        }
+        PathPoint::Conditional {
+            body: b,
+            location,
+            coordinate,
+            range,
+        } => format!(
+            "{{ body = {}, location = {}, coordinate = {}, range = {} }}",
+            body(*b),
+            v3(location),
+            s(&qname[*coordinate]),
+            arr(&[range.0, range.1])
+        ),
+        PathPoint::Moving { body: b, location } => {
+            let c: Vec<String> = location.iter().map(|c| moving(c, qname)).collect();
+            format!("{{ body = {}, moving = [{}] }}", body(*b), c.join(", "))
+        }
+    }
 }
 
 fn moving(c: &CoordinateDriven, qname: &[String]) -> String {
