@@ -91,7 +91,7 @@ fn skeleton_error(ctx: &Ctx, f: &ModelFile, e: SkeletonError) -> ModelFileError 
         SkeletonError::InvalidInertia { body, .. } => body.clone(),
         SkeletonError::SingularMassMatrix { coordinate, .. } => coordinate.clone(),
     };
-    let spans = f
+    let mut spans = f
         .body
         .iter()
         .map(|b| &b.name)
@@ -101,7 +101,7 @@ fn skeleton_error(ctx: &Ctx, f: &ModelFile, e: SkeletonError) -> ModelFileError 
                 .iter()
                 .flat_map(|j| j.coordinates.iter().map(|c| &c.name)),
         );
-    match spans.filter(|s| *s.get_ref() == name).next_back() {
+    match spans.rfind(|s| *s.get_ref() == name) {
         Some(s) => ctx.at(&s.span(), e.to_string()),
         None => ctx.invalid(e.to_string()),
     }
