@@ -140,3 +140,64 @@ fn bad_values_name_the_item() {
     let e = err(&GOOD.replace("child = \"thigh\"", "child = \"shank\""));
     assert!(e.contains("already the child of another joint"), "{e}");
 }
+
+#[test]
+fn every_joint_kind_builds_and_round_trips() {
+    let kinds = [
+        ("weld", 0, ""),
+        ("pin", 1, ", axis = [1.0, 0.0, 0.0]"),
+        ("slider", 1, ""),
+        ("planar", 3, ""),
+        ("universal", 2, ""),
+        ("ball", 3, ""),
+        ("free", 6, ""),
+    ];
+    let mut text = String::from("[model]\nname = \"kinds\"\n");
+    let mut parent = "ground".to_string();
+    for (k, (kind, n, extra)) in kinds.iter().enumerate() {
+        let coords: Vec<String> = (0..*n)
+            .map(|i| format!("{{ name = \"{kind}{i}\" }}"))
+            .collect();
+        text += &format!(
+            "[[body]]\nname = \"b{k}\"\nmass = 1.0\ninertia = [0.1, 0.1, 0.1, 0.0, 0.0, 0.0]\n\
+             [[joint]]\nname = \"j{k}\"\ntype = \"{kind}\"{}\nparent = \"{parent}\"\nchild = \"b{k}\"\n\
+             child_frame = {{ translation = [0.0, 0.1, 0.0], orientation = [0.1, 0.2, 0.3] }}\n\
+             coordinates = [{}]\n",
+            extra.replacen(", ", "\n", 1),
+            coords.join(", ")
+        );
+        parent = format!("b{k}");
+    }
+    let m = parse(&text, Path::new("k.toml")).unwrap_or_else(|e| panic!("{e}\n{text}"));
+    // ball: nq 4 nv 3, free: nq 7 nv 6
+    assert_eq!((m.nv(), m.nq()), (16, 18));
+    use crate::model::MotionType::{Rotational as R, Translational as T};
+    let want = [R, T, R, T, T, R, R, R, R, R, R, R, R, T, T, T];
+    assert_eq!(m.motion_types, want);
+    let back = parse(&super::to_toml(&m, "").unwrap(), Path::new("k2.toml")).unwrap();
+    assert_eq!(back.motion_types, want);
+    let q: Vec<f64> = m.skeleton.default_q();
+    let (mut a, mut b) = (
+        m.skeleton.create_data::<f64>(),
+        back.skeleton.create_data::<f64>(),
+    );
+    m.skeleton.forward_kinematics(&mut a, &q);
+    back.skeleton.forward_kinematics(&mut b, &q);
+    for i in 1..m.skeleton.n_bodies() {
+        assert_eq!(a.body_pose(i).r, b.body_pose(i).r);
+        assert_eq!(a.body_pose(i).p, b.body_pose(i).p);
+    }
+    let e = parse(
+        &text.replace(
+            "type = \"slider\"",
+            "type = \"slider\"\naxes = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]",
+        ),
+        Path::new("k.toml"),
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("joint 'j2': axis/axes/rotations/translations do not apply"),
+        "{e}"
+    );
+}
