@@ -319,3 +319,67 @@ pub fn grf_table(dynamics: &MuscleDriven, traj: &Trajectory) -> Trajectory {
         values,
     }
 }
+
+/// A guess needing no data, for one step (half a gait cycle) of `duration` at `speed`: the
+/// forward coordinate advancing at `speed`; where the model has them, right hip and knee
+/// following textbook sagittal patterns of normal walking (Winter 2009, ch. 4: hip flexion
+/// ≈ 10° + 20° cos(2πτ), knee flexion peaking near 60° in mid-swing at τ ≈ 0.7 of the cycle,
+/// ≈ 15° in loading response) with the right heel strike at τ = 0, the left leg half a cycle
+/// later, pelvis height 0.93 m; everything else left to its bounds guess. Values are clamped
+/// into the bounds by the transcription.
+pub fn walking_guess(
+    dynamics: &MuscleDriven,
+    forward: &str,
+    speed: f64,
+    duration: f64,
+) -> Option<Trajectory> {
+    use std::f64::consts::PI;
+    let m = dynamics.model();
+    let i = m.coordinate_index(forward)?;
+    let deg = PI / 180.0;
+    let hip = |tau: f64| (10.0 + 20.0 * (2.0 * PI * tau).cos()) * deg;
+    let knee = |tau: f64| {
+        let swing = 60.0 * (-((tau - 0.72) / 0.12).powi(2)).exp();
+        let stance = 15.0 * (-((tau - 0.15) / 0.08).powi(2)).exp();
+        -(5.0 + swing + stance) * deg
+    };
+    type Pattern<'a> = (&'a str, Box<dyn Fn(f64) -> f64 + 'a>);
+    let patterns: Vec<Pattern> = vec![
+        ("hip_flexion_r", Box::new(hip)),
+        ("hip_flexion_l", Box::new(move |t| hip(t + 0.5))),
+        ("knee_angle_r", Box::new(knee)),
+        ("knee_angle_l", Box::new(move |t| knee(t + 0.5))),
+        ("pelvis_ty", Box::new(|_| 0.93)),
+    ];
+    let mut labels = vec![format!("{}/value", dynamics.coordinate_path(i))];
+    let mut cols: Vec<&dyn Fn(f64) -> f64> = Vec::new();
+    for (name, f) in &patterns {
+        if let Some(k) = m.coordinate_index(name) {
+            labels.push(format!("{}/value", dynamics.coordinate_path(k)));
+            cols.push(f.as_ref());
+        }
+    }
+    labels.push(format!("{}/speed", dynamics.coordinate_path(i)));
+    let n = 41;
+    let time: Vec<f64> = (0..n)
+        .map(|k| duration * k as f64 / (n - 1) as f64)
+        .collect();
+    // τ: phase in the gait cycle (two steps) of the right leg.
+    let values = time
+        .iter()
+        .map(|&t| {
+            let tau = (t / (2.0 * duration)).fract();
+            let mut row = vec![speed * t];
+            row.extend(cols.iter().map(|f| f(tau)));
+            row.push(speed);
+            row
+        })
+        .collect();
+    Some(Trajectory {
+        name: "walking guess".into(),
+        in_degrees: false,
+        time,
+        labels,
+        values,
+    })
+}

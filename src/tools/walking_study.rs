@@ -33,10 +33,13 @@ pub fn load_model(file: &Path, spec: &WalkingFile) -> Result<Model, Error> {
         #[cfg(feature = "osim")]
         Some("osim") => crate::model::import::osim::load_osim(&path)
             .map_err(|e| invalid(file, format!("model.file: {e}"))),
+        Some("toml") => {
+            crate::model::file::load(&path).map_err(|e| invalid(file, format!("model.file: {e}")))
+        }
         _ => Err(invalid(
             file,
             format!(
-                "model.file: '{}': expected an .osim model",
+                "model.file: '{}': expected an .osim or sinew .toml model",
                 spec.model.file.display()
             ),
         )),
@@ -207,6 +210,11 @@ pub fn run(
         nlp.set_guess_trajectory(&t)?;
     } else if let Some((_, r)) = tables.iter().find(|t| t.0 == "reference") {
         nlp.set_guess_trajectory(r)?;
+    } else if let (Some(v), Some(t)) = (spec.problem.speed, final_time_guess(spec)) {
+        let ramp = walking::walking_guess(nlp.dynamics(), &spec.walking.forward, v, t);
+        if let Some(r) = ramp {
+            nlp.set_guess_trajectory(&r)?;
+        }
     }
     for (name, t) in &tables {
         write_file(
@@ -220,6 +228,14 @@ pub fn run(
         .with_stop_flag(stop)
         .solve(&mut nlp, observer)?;
     write_outputs(&mut nlp, sol, spec, out_dir)
+}
+
+/// Middle of the final-time range (or the fixed final time).
+fn final_time_guess(spec: &WalkingFile) -> Option<f64> {
+    match spec.problem.final_time? {
+        TimeSpec::Fixed(t) => Some(t),
+        TimeSpec::Range([lo, hi]) => Some(0.5 * (lo + hi)),
+    }
 }
 
 fn write_outputs(
