@@ -5,6 +5,7 @@
 
 use clap::{Parser, Subcommand};
 use sinew::observe::{ProgressLine, StopFlag};
+use sinew::spec::Override;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -24,11 +25,19 @@ enum Command {
         /// Output directory (default: runs/<name>-<UTC timestamp>/).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Override a value of the problem file before it is read, e.g.
+        /// `--set problem.intervals=50`, `--set solver.ipopt.tol=1e-6`,
+        /// `--set 'cost.goal=[3.14, 0]'` (repeatable; the value is TOML, bare words are strings).
+        #[arg(long = "set", value_name = "KEY=VALUE", value_parser = parse_override)]
+        set: Vec<Override>,
     },
     /// Validate a problem file without solving.
     Check {
         /// The problem file (TOML).
         file: PathBuf,
+        /// Override a value before checking (as for `solve`).
+        #[arg(long = "set", value_name = "KEY=VALUE", value_parser = parse_override)]
+        set: Vec<Override>,
     },
     /// Inverse dynamics from an OpenSim InverseDynamicsTool setup file (model, coordinates,
     /// external loads, time range, low-pass cutoff); writes the generalised forces `.sto`.
@@ -84,14 +93,14 @@ fn version() -> String {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Check { file } => match sinew::spec::load(&file) {
-            Ok(p) => {
+        Command::Check { file, set } => match sinew::spec::load_with(&file, &set) {
+            Ok((p, _)) => {
                 println!("{}: ok ({})", file.display(), p.name);
                 ExitCode::SUCCESS
             }
             Err(e) => fail(2, &e),
         },
-        Command::Solve { file, out } => solve(&file, out),
+        Command::Solve { file, out, set } => solve(&file, out, &set),
         Command::Model { command } => model_command(command),
         Command::Id { setup, out } => inverse_dynamics(&setup, out),
     }
@@ -179,6 +188,10 @@ fn model_command(_command: ModelCommand) -> ExitCode {
     )
 }
 
+fn parse_override(s: &str) -> Result<Override, String> {
+    s.parse()
+}
+
 fn fail(code: u8, e: &dyn std::fmt::Display) -> ExitCode {
     eprintln!("error: {e}");
     ExitCode::from(code)
@@ -191,12 +204,11 @@ fn default_run_dir(name: &str) -> PathBuf {
     PathBuf::from("runs").join(format!("{name}-{}", stamp.trim_end_matches('Z')))
 }
 
-fn solve(file: &Path, out: Option<PathBuf>) -> ExitCode {
-    let problem = match sinew::spec::load(file) {
+fn solve(file: &Path, out: Option<PathBuf>, set: &[Override]) -> ExitCode {
+    let (problem, text) = match sinew::spec::load_with(file, set) {
         Ok(p) => p,
         Err(e) => return fail(2, &e),
     };
-    let text = std::fs::read_to_string(file).unwrap_or_default();
     let out = out.unwrap_or_else(|| default_run_dir(&problem.name));
     let stop = StopFlag::new();
     let handler_flag = stop.clone();

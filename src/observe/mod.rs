@@ -5,6 +5,10 @@
 //! stops any running solve cleanly (the solver then returns its best iterate with status
 //! `UserStop`).
 
+mod history;
+
+pub use history::{parse_csv as parse_history_csv, rows_to_csv, History, HISTORY_COLUMNS};
+
 use std::io::Write;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;

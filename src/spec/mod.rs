@@ -30,9 +30,11 @@
 
 mod cost;
 mod models;
+pub mod overrides;
 
 pub use cost::{CostSpec, TerminalKind};
 pub use models::{AcrobotParams, Arm2Params, MuscleArmParams};
+pub use overrides::{load_with, parse_with, Override};
 
 use crate::dynamics::{Dynamics, Pendulum};
 use serde::{Deserialize, Serialize};
@@ -67,6 +69,14 @@ pub enum SpecError {
         /// File.
         path: PathBuf,
         /// What is wrong, naming the key.
+        message: String,
+    },
+    /// A `--set key=value` override that cannot be applied or makes the document invalid.
+    #[error("--set {set}: {message}")]
+    Override {
+        /// The override as given (`problem.intervals=50`).
+        set: String,
+        /// What is wrong.
         message: String,
     },
 }

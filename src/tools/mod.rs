@@ -2,9 +2,10 @@
 //!
 //! A run directory holds `problem.toml` (the exact input), `solution.csv` and `solution.sto`
 //! (states and controls over time), `summary.json` (status, objective, constraint violation
-//! with the worst rows by name, iterations, timing split, versions) and, for Ipopt,
-//! `solver.log` (Ipopt's own log). A failed or stopped solve still writes all of them from
-//! its best iterate.
+//! with the worst rows by name, iterations, timing split, versions), `iterations.csv` (one row
+//! per solver iteration, see [`crate::observe::History`]) and, for Ipopt, `solver.log`
+//! (Ipopt's own log). A failed or stopped solve still writes all of them from its best
+//! iterate; `iterations.csv` is written even when the solve ends in an error.
 
 #[cfg(feature = "ipopt")]
 mod collocation;
@@ -15,7 +16,7 @@ pub mod static_opt;
 
 use crate::dynamics::cost::{QuadraticCost, ReachCost, Residual};
 use crate::dynamics::{Dynamics, OdeOcp};
-use crate::observe::{Observe, StopFlag};
+use crate::observe::{History, Observe, StopFlag};
 use crate::scalar::Real;
 use crate::spec::{ModelSpec, ProblemFile, StudyKind, TerminalKind};
 use crate::trajectory::{write_atomic, Trajectory};
@@ -45,7 +46,8 @@ pub struct RunOutcome {
 }
 
 /// Solve `problem` as its `[study]` says and write everything into `out_dir` (created if
-/// missing). `source_text` is copied verbatim as `problem.toml`.
+/// missing). `source_text` is copied verbatim as `problem.toml` (pass the resolved document of
+/// [`crate::spec::load_with`] so the run can be repeated from that file alone).
 pub fn run(
     problem: &ProblemFile,
     source_text: &str,
@@ -55,6 +57,20 @@ pub fn run(
 ) -> Result<RunOutcome, Error> {
     std::fs::create_dir_all(out_dir).map_err(|e| Error::io(out_dir, e))?;
     write_file(&out_dir.join("problem.toml"), source_text.as_bytes())?;
+    let mut history = History::new(observer);
+    let result = solve_and_write(problem, out_dir, &mut history, stop);
+    let written = write_file(&out_dir.join("iterations.csv"), history.to_csv().as_bytes());
+    let outcome = result?;
+    written?;
+    Ok(outcome)
+}
+
+fn solve_and_write(
+    problem: &ProblemFile,
+    out_dir: &Path,
+    observer: &mut dyn Observe,
+    stop: StopFlag,
+) -> Result<RunOutcome, Error> {
     // iLQR needs NZ = nx + nu and NX = nx at compile time: one instance per model type.
     let (outcome, traj, summary) = match &problem.model {
         ModelSpec::Pendulum(m) => solve_as::<_, 3, 2>(problem, m.clone(), out_dir, observer, stop)?,

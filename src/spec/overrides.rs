@@ -1,0 +1,262 @@
+//! `--set key=value` overrides: dotted paths into the TOML document, applied before the
+//! document is deserialised, so an override is checked exactly like a key written in the file.
+//!
+//! Path syntax: bare keys separated by dots (`solver.ipopt.tol`); a key may carry a 0-based
+//! array index (`goal[1].weight` is the second `[[goal]]` table). Missing tables on the way are
+//! created. The value is parsed as a TOML value (`50`, `1e-6`, `[3.14, 0]`, `"text"`,
+//! `{ a = 1 }`); anything that is not valid TOML is taken as a string, so
+//! `--set study.kind=ilqr` works without quotes.
+//!
+//! [`parse_with`] returns the *resolved* document as text (overrides applied, a comment header
+//! naming them): writing it to a run directory makes the run reproducible from that file alone.
+
+use super::{ProblemFile, SpecError};
+use std::path::Path;
+use toml::{Table, Value};
+
+/// One `--set key=value`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Override {
+    /// The argument as given (`problem.intervals=50`), quoted in messages.
+    pub text: String,
+    /// The path, one entry per dotted key: `(key, optional array index)`.
+    pub path: Vec<(String, Option<usize>)>,
+    /// The parsed value.
+    pub value: Value,
+}
+
+impl std::str::FromStr for Override {
+    type Err = String;
+    /// Parse `key=value` (the form clap hands over).
+    fn from_str(s: &str) -> Result<Self, String> {
+        let (key, raw) = s
+            .split_once('=')
+            .ok_or_else(|| format!("'{s}': expected key=value, e.g. problem.intervals=50"))?;
+        let key = key.trim();
+        let path = key
+            .split('.')
+            .map(segment)
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| format!("'{s}': {e}"))?;
+        Ok(Override {
+            text: s.to_string(),
+            path,
+            value: parse_value(raw.trim()),
+        })
+    }
+}
+
+impl Override {
+    /// The dotted path without indices (`goal.weight`), as error messages name keys.
+    pub fn dotted(&self) -> String {
+        let keys: Vec<&str> = self.path.iter().map(|(k, _)| k.as_str()).collect();
+        keys.join(".")
+    }
+}
+
+/// `key` or `key[3]`.
+fn segment(s: &str) -> Result<(String, Option<usize>), String> {
+    let (key, index) = match s.split_once('[') {
+        Some((k, rest)) => {
+            let n = rest
+                .strip_suffix(']')
+                .and_then(|n| n.parse::<usize>().ok())
+                .ok_or_else(|| format!("bad array index in '{s}' (use key[0])"))?;
+            (k, Some(n))
+        }
+        None => (s, None),
+    };
+    let bare = |c: char| c.is_ascii_alphanumeric() || c == '_' || c == '-';
+    if key.is_empty() || !key.chars().all(bare) {
+        return Err(format!(
+            "'{s}' is not a bare key (letters, digits, '_', '-')"
+        ));
+    }
+    Ok((key.to_string(), index))
+}
+
+/// A TOML value, or the raw text as a string when it is not one.
+fn parse_value(raw: &str) -> Value {
+    raw.parse::<Value>()
+        .unwrap_or_else(|_| Value::String(raw.to_string()))
+}
+
+/// Apply one override to a parsed document.
+pub fn apply(doc: &mut Table, o: &Override) -> Result<(), String> {
+    let Some(((last, last_index), parents)) = o.path.split_last() else {
+        return Err("empty key".into());
+    };
+    let mut table = doc;
+    let mut at = String::new();
+    for (key, index) in parents {
+        at = if at.is_empty() {
+            key.clone()
+        } else {
+            format!("{at}.{key}")
+        };
+        let entry = table
+            .entry(key.clone())
+            .or_insert_with(|| Value::Table(Table::new()));
+        let entry = index_into(entry, *index, &at)?;
+        table = match entry {
+            Value::Table(t) => t,
+            other => return Err(format!("'{at}' is a {}, not a table", other.type_str())),
+        };
+    }
+    match last_index {
+        None => {
+            table.insert(last.clone(), o.value.clone());
+        }
+        Some(_) => {
+            let name = if at.is_empty() {
+                last.clone()
+            } else {
+                format!("{at}.{last}")
+            };
+            let entry = table
+                .get_mut(last)
+                .ok_or_else(|| format!("no array '{name}' to index"))?;
+            *index_into(entry, *last_index, &name)? = o.value.clone();
+        }
+    }
+    Ok(())
+}
+
+fn index_into<'a>(
+    v: &'a mut Value,
+    index: Option<usize>,
+    at: &str,
+) -> Result<&'a mut Value, String> {
+    let Some(i) = index else { return Ok(v) };
+    match v {
+        Value::Array(a) => {
+            let n = a.len();
+            a.get_mut(i)
+                .ok_or_else(|| format!("'{at}' has {n} entries, index {i} is out of range"))
+        }
+        other => Err(format!("'{at}' is a {}, not an array", other.type_str())),
+    }
+}
+
+/// Parse `text` (from `path`), apply `overrides` in order, deserialise and validate.
+/// Returns the problem and the resolved document (see the module docs). With no overrides the
+/// resolved document is `text` itself under the header, byte for byte.
+///
+/// Errors caused by an override name it: `--set problem.intervls=50: unknown key 'intervls'
+/// in [problem] (did you mean 'intervals'?)`.
+pub fn parse_with(
+    text: &str,
+    path: &Path,
+    overrides: &[Override],
+) -> Result<(ProblemFile, String), SpecError> {
+    if overrides.is_empty() {
+        let p = super::parse(text, path)?;
+        return Ok((p, header(path, overrides) + text));
+    }
+    let mut doc: Table = text.parse().map_err(|_| {
+        super::parse(text, path)
+            .err()
+            .unwrap_or_else(|| invalid(path, "cannot parse"))
+    })?;
+    for o in overrides {
+        apply(&mut doc, o).map_err(|message| SpecError::Override {
+            set: o.text.clone(),
+            message,
+        })?;
+    }
+    let body = toml::to_string(&doc).map_err(|e| invalid(path, &e.to_string()))?;
+    match super::parse(&body, path) {
+        Ok(p) => Ok((p, header(path, overrides) + &leading_comments(text) + &body)),
+        Err(e) => Err(blame(e, &body, text, path, overrides)),
+    }
+}
+
+/// Read `path` and [`parse_with`].
+pub fn load_with(path: &Path, overrides: &[Override]) -> Result<(ProblemFile, String), SpecError> {
+    let text = std::fs::read_to_string(path).map_err(|source| SpecError::Read {
+        path: path.into(),
+        source,
+    })?;
+    parse_with(&text, path, overrides)
+}
+
+fn invalid(path: &Path, message: &str) -> SpecError {
+    SpecError::Invalid {
+        path: path.into(),
+        message: message.to_string(),
+    }
+}
+
+/// Attribute an error of the resolved document to the last override whose key it names;
+/// otherwise report the original file's own error (with its own line numbers), or the
+/// resolved document's error when only the combination fails.
+fn blame(e: SpecError, body: &str, text: &str, path: &Path, overrides: &[Override]) -> SpecError {
+    let (message, key) = match &e {
+        SpecError::Parse { line, message, .. } => (
+            message.clone(),
+            super::key_at(body, *line).unwrap_or_default(),
+        ),
+        SpecError::Invalid { message, .. } => (message.clone(), String::new()),
+        _ => return e,
+    };
+    let names = |o: &Override| {
+        let d = o.dotted();
+        (!key.is_empty()
+            && (key == d || key.starts_with(&format!("{d}.")) || d.starts_with(&format!("{key}."))))
+            || message.contains(&d)
+            || message.contains(&format!("'{}'", o.path.last().map_or("", |s| s.0.as_str())))
+    };
+    if let Some(o) = overrides.iter().rev().find(|o| names(o)) {
+        let own = format!("{}: ", o.dotted());
+        return SpecError::Override {
+            set: o.text.clone(),
+            message: message.strip_prefix(&own).unwrap_or(&message).to_string(),
+        };
+    }
+    match super::parse(text, path) {
+        Err(original) => original,
+        Ok(_) => SpecError::Invalid {
+            path: path.into(),
+            message: format!("{message} (after the --set overrides)"),
+        },
+    }
+}
+
+/// The comment block that starts the original file (its description), kept in the resolved
+/// document.
+fn leading_comments(text: &str) -> String {
+    let mut out = String::new();
+    for l in text.lines() {
+        if !l.trim_start().starts_with('#') {
+            break;
+        }
+        out.push_str(l);
+        out.push('\n');
+    }
+    if !out.is_empty() {
+        out.push('\n');
+    }
+    out
+}
+
+/// Comment header of a resolved document: where it came from and which overrides it has.
+pub fn header(source: &Path, overrides: &[Override]) -> String {
+    let abs = std::path::absolute(source).unwrap_or_else(|_| source.to_path_buf());
+    let dir = abs.parent().map(Path::to_path_buf).unwrap_or_default();
+    let mut h = format!(
+        "# Resolved problem file written by sinew {}.\n# source: {}\n# Relative paths in it are relative to: {}\n",
+        env!("CARGO_PKG_VERSION"),
+        abs.display(),
+        dir.display()
+    );
+    if overrides.is_empty() {
+        h.push_str("# overrides: none (the source file verbatim follows)\n");
+    } else {
+        h.push_str("# overrides applied (already included below):\n");
+        for o in overrides {
+            h.push_str(&format!("#   --set '{}'\n", o.text.replace('\n', "\\n")));
+        }
+    }
+    h.push('\n');
+    h
+}
