@@ -20,6 +20,8 @@ pub mod nlp;
 pub mod numdiff;
 pub mod observe;
 pub mod ocp;
+#[cfg(feature = "plot")]
+pub mod plot;
 pub mod scalar;
 pub mod shooting;
 pub mod spec;

@@ -39,6 +39,11 @@ enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE", value_parser = parse_override)]
         set: Vec<Override>,
     },
+    /// Regenerate the plots of a run directory (SVG and PNG into <run-dir>/plots/).
+    Plot {
+        /// The run directory written by `sinew solve`.
+        run_dir: PathBuf,
+    },
     /// Inverse dynamics from an OpenSim InverseDynamicsTool setup file (model, coordinates,
     /// external loads, time range, low-pass cutoff); writes the generalised forces `.sto`.
     Id {
@@ -102,6 +107,7 @@ fn main() -> ExitCode {
         },
         Command::Solve { file, out, set } => solve(&file, out, &set),
         Command::Model { command } => model_command(command),
+        Command::Plot { run_dir } => plot(&run_dir, true),
         Command::Id { setup, out } => inverse_dynamics(&setup, out),
     }
 }
@@ -188,6 +194,75 @@ fn model_command(_command: ModelCommand) -> ExitCode {
     )
 }
 
+/// Write the plots of `dir`; failures are warnings. With `strict`, an unusable directory
+/// is bad input (exit 2).
+#[cfg(feature = "plot")]
+fn plot(dir: &Path, strict: bool) -> ExitCode {
+    match sinew::plot::plot_run_dir(dir) {
+        Ok(r) => {
+            for w in &r.warnings {
+                eprintln!("sinew: warning: plot skipped: {w}");
+            }
+            let n = r.written.len() / 2;
+            eprintln!(
+                "sinew: {n} plots (SVG + PNG) in {}",
+                dir.join("plots").display()
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) if strict => fail(2, &e),
+        Err(e) => {
+            eprintln!("sinew: warning: no plots: {e}");
+            ExitCode::SUCCESS
+        }
+    }
+}
+
+#[cfg(not(feature = "plot"))]
+fn plot(_dir: &Path, strict: bool) -> ExitCode {
+    if strict {
+        return fail(2, &"this sinew was built without plots (feature `plot`)");
+    }
+    ExitCode::SUCCESS
+}
+
+/// Record where the run came from in `summary.json` (`source_file`, `overrides`, and
+/// `model_file` when the problem names an `.osim` model), so plots and readers can find the
+/// model without the original directory layout.
+fn annotate_summary(out: &Path, file: &Path, set: &[Override], resolved: &str) {
+    let path = out.join("summary.json");
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        return;
+    };
+    let Ok(mut v) = serde_json::from_str::<serde_json::Value>(&text) else {
+        return;
+    };
+    let abs = std::path::absolute(file).unwrap_or_else(|_| file.to_path_buf());
+    v["source_file"] = abs.display().to_string().into();
+    v["overrides"] = set
+        .iter()
+        .map(|o| o.text.clone())
+        .collect::<Vec<_>>()
+        .into();
+    #[cfg(feature = "plot")]
+    {
+        let doc: toml::Table = resolved.parse().unwrap_or_default();
+        if let Some(m) = sinew::plot::find_model_path(out, resolved, &doc) {
+            v["model_file"] = std::path::absolute(&m)
+                .unwrap_or(m)
+                .display()
+                .to_string()
+                .into();
+        }
+    }
+    #[cfg(not(feature = "plot"))]
+    let _ = resolved;
+    let text = serde_json::to_string_pretty(&v).unwrap_or_default() + "\n";
+    if let Err(e) = sinew::trajectory::write_atomic(&path, text.as_bytes()) {
+        eprintln!("sinew: warning: {}: {e}", path.display());
+    }
+}
+
 fn parse_override(s: &str) -> Result<Override, String> {
     s.parse()
 }
@@ -223,7 +298,14 @@ fn solve(file: &Path, out: Option<PathBuf>, set: &[Override]) -> ExitCode {
         out.display()
     );
     let mut progress = ProgressLine::new(std::io::stderr());
-    match sinew::tools::run(&problem, &text, &out, &mut progress, stop) {
+    let result = sinew::tools::run(&problem, &text, &out, &mut progress, stop);
+    if out.join("summary.json").is_file() {
+        annotate_summary(&out, file, set, &text);
+    }
+    if out.is_dir() {
+        let _ = plot(&out, false);
+    }
+    match result {
         Ok(s) => {
             eprintln!(
                 "sinew: {} after {} iterations, objective {:.8e}, max violation {:.2e}, {:.3} s",

@@ -149,6 +149,8 @@ pub fn parse_with(
     path: &Path,
     overrides: &[Override],
 ) -> Result<(ProblemFile, String), SpecError> {
+    // A byte-order mark is only allowed at the very start: the header goes in front of it.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     if overrides.is_empty() {
         let p = super::parse(text, path)?;
         return Ok((p, header(path, overrides) + text));
@@ -254,7 +256,19 @@ pub fn header(source: &Path, overrides: &[Override]) -> String {
     } else {
         h.push_str("# overrides applied (already included below):\n");
         for o in overrides {
-            h.push_str(&format!("#   --set '{}'\n", o.text.replace('\n', "\\n")));
+            let shown: String = o
+                .text
+                .chars()
+                .flat_map(|c| {
+                    let esc: Vec<char> = if c.is_control() {
+                        c.escape_default().collect()
+                    } else {
+                        vec![c]
+                    };
+                    esc
+                })
+                .collect();
+            h.push_str(&format!("#   --set '{shown}'\n"));
         }
     }
     h.push('\n');
