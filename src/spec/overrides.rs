@@ -100,7 +100,7 @@ pub fn apply(doc: &mut Table, o: &Override) -> Result<(), String> {
         let entry = index_into(entry, *index, &at)?;
         table = match entry {
             Value::Table(t) => t,
-            other => return Err(format!("'{at}' is a {}, not a table", other.type_str())),
+            other => return Err(format!("'{at}' is {}, not a table", article(other))),
         };
     }
     match last_index {
@@ -134,8 +134,15 @@ fn index_into<'a>(
             a.get_mut(i)
                 .ok_or_else(|| format!("'{at}' has {n} entries, index {i} is out of range"))
         }
-        other => Err(format!("'{at}' is a {}, not an array", other.type_str())),
+        other => Err(format!("'{at}' is {}, not an array", article(other))),
     }
+}
+
+/// "an integer", "a string", … for messages.
+fn article(v: &Value) -> String {
+    let t = v.type_str();
+    let an = t.starts_with(['a', 'e', 'i', 'o', 'u']);
+    format!("{} {t}", if an { "an" } else { "a" })
 }
 
 /// Parse `text` (from `path`), apply `overrides` in order, deserialise and validate.
@@ -273,4 +280,64 @@ pub fn header(source: &Path, overrides: &[Override]) -> String {
     }
     h.push('\n');
     h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn o(s: &str) -> Override {
+        s.parse().unwrap()
+    }
+
+    #[test]
+    fn values_are_toml_and_bare_words_are_strings() {
+        assert_eq!(o("a.b=50").value, Value::Integer(50));
+        assert_eq!(o("a=1e-6").value, Value::Float(1e-6));
+        assert_eq!(o("a=ilqr").value, Value::String("ilqr".into()));
+        assert_eq!(o("a='x y'").value, Value::String("x y".into()));
+        let Value::Array(a) = o("a=[3.14, 0]").value else {
+            panic!("not an array")
+        };
+        assert_eq!(a.len(), 2);
+        assert_eq!(o("goal[1].weight=2").path[0], ("goal".to_string(), Some(1)));
+        assert!("noequals".parse::<Override>().is_err());
+        assert!("a..b=1".parse::<Override>().is_err());
+        assert!("a[x]=1".parse::<Override>().is_err());
+    }
+
+    #[test]
+    fn apply_creates_tables_and_indexes_arrays() {
+        let mut doc: Table = "x = 1\n[[goal]]\nw = 1\n[[goal]]\nw = 2\n".parse().unwrap();
+        apply(&mut doc, &o("solver.ipopt.tol=1e-6")).unwrap();
+        apply(&mut doc, &o("goal[1].w=5")).unwrap();
+        assert_eq!(doc["solver"]["ipopt"]["tol"].as_float(), Some(1e-6));
+        assert_eq!(doc["goal"][1]["w"].as_integer(), Some(5));
+        assert_eq!(doc["goal"][0]["w"].as_integer(), Some(1));
+        let e = apply(&mut doc, &o("x.y=1")).unwrap_err();
+        assert_eq!(e, "'x' is an integer, not a table");
+        let e = apply(&mut doc, &o("goal[2].w=1")).unwrap_err();
+        assert!(e.contains("has 2 entries"), "{e}");
+    }
+
+    #[test]
+    fn resolved_document_round_trips_with_a_header() {
+        let text = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/problems/pendulum_swingup.toml"
+        ))
+        .unwrap();
+        let path = Path::new("p.toml");
+        let (p, resolved) = parse_with(&text, path, &[o("problem.intervals=7")]).unwrap();
+        assert_eq!(p.problem.intervals, 7);
+        assert!(resolved.contains("#   --set 'problem.intervals=7'"));
+        assert_eq!(super::super::parse(&resolved, path).unwrap().problem.intervals, 7);
+        // Without overrides the source follows the header byte for byte.
+        let (_, same) = parse_with(&text, path, &[]).unwrap();
+        assert!(same.ends_with(&text));
+        // A BOM is dropped rather than ending up after the header.
+        let bom = format!("\u{feff}{text}");
+        let (_, r) = parse_with(&bom, path, &[]).unwrap();
+        assert!(super::super::parse(&r, path).is_ok());
+    }
 }
