@@ -162,5 +162,9 @@ fn reference_is_matched_by_name_and_angles_are_in_degrees() {
     assert_eq!(muscles.len(), 1);
     let names: Vec<&str> = muscles[0].lines.iter().map(|l| l.name.as_str()).collect();
     assert_eq!(names, ["activation", "excitation"]);
+    // Activations, excitations and controls are never converted to degrees.
+    assert_eq!(muscles[0].lines[0].points[0].1, 0.1);
+    assert_eq!(muscles[0].lines[1].points[0].1, 0.2);
     assert_eq!(figs[2].1.panels[0].title, "tau_hip");
+    assert_eq!(figs[2].1.panels[0].lines[0].points[0].1, 1.0);
 }

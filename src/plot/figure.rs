@@ -36,18 +36,33 @@ pub trait Figure {
         }
         let svg_path = dir.join(format!("{stem}.svg"));
         write_atomic(&svg_path, svg.as_bytes()).map_err(|e| file_err(&svg_path, e))?;
-        // The PNG encoder writes the file itself: draw into a temporary name, then rename.
-        let png_path = dir.join(format!("{stem}.png"));
-        let tmp = dir.join(format!(".{stem}.tmp.png"));
+        let (w, h) = self.size();
+        let mut rgb = vec![255u8; w as usize * h as usize * 3];
         {
-            let root = BitMapBackend::new(&tmp, self.size()).into_drawing_area();
-            root.fill(&WHITE).map_err(|e| draw_err(e.to_string()))?;
+            let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
             self.draw(&root).map_err(draw_err)?;
             root.present().map_err(|e| draw_err(e.to_string()))?;
         }
-        std::fs::rename(&tmp, &png_path).map_err(|e| file_err(&png_path, e))?;
+        let png_path = dir.join(format!("{stem}.png"));
+        let bytes = encode_png(&rgb, w, h).map_err(|e| draw_err(e.to_string()))?;
+        write_atomic(&png_path, &bytes).map_err(|e| file_err(&png_path, e))?;
         Ok(vec![svg_path, png_path])
     }
+}
+
+/// 8-bit RGB `rgb` (row-major, `w × h`) as PNG, best compression with adaptive filtering.
+fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, png::EncodingError> {
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, w, h);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_compression(png::Compression::Best);
+        enc.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
+        let mut writer = enc.write_header()?;
+        writer.write_image_data(rgb)?;
+    }
+    Ok(out)
 }
 
 /// How a line is drawn.

@@ -224,7 +224,8 @@ pub fn time_series_figures(
         .collect();
     for (k, label) in sol.labels.iter().enumerate() {
         let col = classify(label);
-        let rot = rotational(&col.name);
+        let rot =
+            matches!(col.quantity, Quantity::Value | Quantity::Speed) && rotational(&col.name);
         let scale = if rot {
             180.0 / std::f64::consts::PI
         } else {

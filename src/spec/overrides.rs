@@ -331,7 +331,13 @@ mod tests {
         let (p, resolved) = parse_with(&text, path, &[o("problem.intervals=7")]).unwrap();
         assert_eq!(p.problem.intervals, 7);
         assert!(resolved.contains("#   --set 'problem.intervals=7'"));
-        assert_eq!(super::super::parse(&resolved, path).unwrap().problem.intervals, 7);
+        assert_eq!(
+            super::super::parse(&resolved, path)
+                .unwrap()
+                .problem
+                .intervals,
+            7
+        );
         // Without overrides the source follows the header byte for byte.
         let (_, same) = parse_with(&text, path, &[]).unwrap();
         assert!(same.ends_with(&text));
