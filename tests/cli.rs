@@ -43,7 +43,7 @@ fn set_overrides_reach_the_solver_and_the_resolved_file() {
         "--set",
         "solver.ipopt.tol=1e-6",
         "--set",
-        "cost.goal=[3.14, 0]",
+        "cost.goal=[3.5, 0]",
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let resolved = std::fs::read_to_string(out.join("problem.toml")).unwrap();
@@ -54,7 +54,7 @@ fn set_overrides_reach_the_solver_and_the_resolved_file() {
     // The run is reproducible from the resolved file alone: it parses to the overridden values.
     let p = sinew::spec::parse(&resolved, Path::new("problem.toml")).unwrap();
     assert_eq!(p.problem.intervals, 20);
-    assert_eq!(p.cost.goal, vec![3.14, 0.0]);
+    assert_eq!(p.cost.goal, vec![3.5, 0.0]);
     #[cfg(feature = "ipopt")]
     assert_eq!(p.solver.ipopt.tol, 1e-6);
     // The solver saw 20 intervals: 21 nodes in the solution.

@@ -199,10 +199,10 @@ pub(crate) fn tick(v: f64, log: bool, span: f64) -> String {
     } else {
         v
     };
-    if log || v.abs() >= 1e4 || (v.abs() < 1e-2 && v != 0.0) {
+    if log || v.abs() >= 1e4 || (v.abs() < 1e-3 && v != 0.0) {
         format!("{v:.0e}")
     } else {
-        format!("{}", (v * 1e3).round() / 1e3 + 0.0)
+        format!("{}", (v * 1e4).round() / 1e4 + 0.0)
     }
 }
 

@@ -26,12 +26,14 @@ mod columns;
 mod figure;
 mod history;
 mod run;
+mod series;
 pub mod stick;
 
 pub use columns::{classify, Column, Quantity};
 pub use figure::{Figure, Line, LineStyle, Panel, PanelGrid};
 pub use history::IterationsFigure;
-pub use run::{find_model_path, plot_run_dir, time_series_figures};
+pub use run::{find_model_path, plot_run_dir};
+pub use series::time_series_figures;
 
 use std::path::PathBuf;
 

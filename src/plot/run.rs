@@ -1,8 +1,9 @@
 //! Everything [`plot_run_dir`] draws, read back from the files of a run directory.
 
-use super::columns::{classify, looks_translational, Quantity};
-use super::figure::{Figure, Line, LineStyle, Panel, PanelGrid};
+use super::columns::looks_translational;
+use super::figure::Figure;
 use super::history::IterationsFigure;
+use super::series::{grf_figure, time_series_figures};
 use super::stick::{linkage_frames, Linkage, StickFigure, StickFrame};
 use super::{PlotError, PlotReport};
 use crate::trajectory::{storage, Trajectory};
@@ -151,13 +152,17 @@ impl RunModel {
                 })
             }
         };
-        let view = match self {
-            RunModel::Builtin(Linkage::Planar(_)) => "top view (x–y plane)",
-            _ => "sagittal view (x anterior →, frames spread along x)",
+        let (view, y_label) = match self {
+            RunModel::Builtin(Linkage::Planar(_)) => ("top view (x–y plane)", "y (m)"),
+            _ => (
+                "sagittal view (x anterior →, frames spread along x)",
+                "height y (m)",
+            ),
         };
         Ok(StickFigure {
             title: format!("{title}: stick figures, {view}"),
             frames,
+            y_label: y_label.into(),
         })
     }
 }
@@ -189,247 +194,4 @@ fn model_string(v: &toml::Value) -> Option<String> {
         toml::Value::Table(t) => t.values().find_map(model_string),
         _ => None,
     }
-}
-
-/// The time-series figures of a solution (stems `coordinates`, `speeds`, `muscles`,
-/// `controls`; empty ones left out), the reference dashed where its columns match by name.
-/// `rotational(coordinate)` decides degrees (values and speeds of rotational coordinates are
-/// shown in deg and deg/s).
-pub fn time_series_figures(
-    title: &str,
-    sol: &Trajectory,
-    reference: Option<&Trajectory>,
-    rotational: &dyn Fn(&str) -> bool,
-) -> Vec<(&'static str, PanelGrid)> {
-    let in_rad = |t: &Trajectory| {
-        let mut t = t.clone();
-        t.convert_degrees(|l| {
-            let c = classify(l);
-            matches!(c.quantity, Quantity::Value | Quantity::Speed) && rotational(&c.name)
-        });
-        t
-    };
-    let sol = in_rad(sol);
-    let reference = reference.map(in_rad);
-    let mut coords = Vec::new();
-    let mut speeds = Vec::new();
-    let mut muscles: Vec<Panel> = Vec::new();
-    let mut controls = Vec::new();
-    let activated: Vec<String> = sol
-        .labels
-        .iter()
-        .map(|l| classify(l))
-        .filter(|c| c.quantity == Quantity::Activation)
-        .map(|c| c.name)
-        .collect();
-    for (k, label) in sol.labels.iter().enumerate() {
-        let col = classify(label);
-        let rot =
-            matches!(col.quantity, Quantity::Value | Quantity::Speed) && rotational(&col.name);
-        let scale = if rot {
-            180.0 / std::f64::consts::PI
-        } else {
-            1.0
-        };
-        let ours = line("solution", &sol, k, scale, LineStyle::Solid, 0);
-        let theirs = reference
-            .as_ref()
-            .and_then(|r| matching(r, &col.name, &col.quantity))
-            .map(|(r, c)| line("reference", r, c, scale, LineStyle::Dashed, 1));
-        let panel = |y_label: &str, lines: Vec<Line>| Panel {
-            title: col.name.clone(),
-            x_label: "time (s)".into(),
-            y_label: y_label.into(),
-            log_y: false,
-            lines,
-        };
-        let lines: Vec<Line> = std::iter::once(ours).chain(theirs).collect();
-        match col.quantity {
-            Quantity::Value => coords.push(panel(
-                if rot { "angle (deg)" } else { "position (m)" },
-                lines,
-            )),
-            Quantity::Speed => speeds.push(panel(
-                if rot { "speed (deg/s)" } else { "speed (m/s)" },
-                lines,
-            )),
-            Quantity::Activation | Quantity::Control if activated.contains(&col.name) => {
-                let name = if col.quantity == Quantity::Activation {
-                    "activation"
-                } else {
-                    "excitation"
-                };
-                let mut lines = lines;
-                lines[0].name = name.into();
-                lines[0].color = if col.quantity == Quantity::Activation {
-                    0
-                } else {
-                    2
-                };
-                if let Some(r) = lines.get_mut(1) {
-                    r.name = format!("reference {name}");
-                }
-                match muscles
-                    .iter_mut()
-                    .find(|p| p.title == muscle_title(&col.name))
-                {
-                    Some(p) => p.lines.extend(lines),
-                    None => {
-                        let mut p = panel("activation, excitation (0–1)", lines);
-                        p.title = muscle_title(&col.name);
-                        muscles.push(p);
-                    }
-                }
-            }
-            Quantity::Control => {
-                let unit = if col.name == "torque" {
-                    "torque (N·m)"
-                } else {
-                    "control (model units)"
-                };
-                controls.push(panel(unit, lines));
-            }
-            _ => {}
-        }
-    }
-    let grid = |what: &str, panels: Vec<Panel>| PanelGrid {
-        title: format!("{title}: {what}"),
-        columns: grid_columns(panels.len()),
-        panels,
-    };
-    let with_ref = if reference.is_some() {
-        " (dashed: reference)"
-    } else {
-        ""
-    };
-    [
-        (
-            "coordinates",
-            grid(&format!("coordinates{with_ref}"), coords),
-        ),
-        ("speeds", grid(&format!("speeds{with_ref}"), speeds)),
-        (
-            "muscles",
-            grid("muscle activations and excitations", muscles),
-        ),
-        ("controls", grid("controls", controls)),
-    ]
-    .into_iter()
-    .filter(|(_, g)| !g.panels.is_empty())
-    .collect()
-}
-
-fn muscle_title(name: &str) -> String {
-    if name.chars().all(|c| c.is_ascii_digit()) {
-        format!("muscle {name}")
-    } else {
-        name.to_string()
-    }
-}
-
-fn grid_columns(n: usize) -> usize {
-    match n {
-        0..=3 => n.max(1),
-        4 => 2,
-        5..=9 => 3,
-        _ => 4,
-    }
-}
-
-/// The column of `t` holding `quantity` of `name` (any naming).
-fn matching<'a>(
-    t: &'a Trajectory,
-    name: &str,
-    quantity: &Quantity,
-) -> Option<(&'a Trajectory, usize)> {
-    let c = t.labels.iter().position(|l| {
-        let c = classify(l);
-        c.name == name && c.quantity == *quantity
-    })?;
-    Some((t, c))
-}
-
-fn line(
-    name: &str,
-    t: &Trajectory,
-    col: usize,
-    scale: f64,
-    style: LineStyle,
-    color: usize,
-) -> Line {
-    Line {
-        name: name.to_string(),
-        points: t
-            .time
-            .iter()
-            .zip(&t.values)
-            .map(|(x, r)| (*x, r[col] * scale))
-            .collect(),
-        style,
-        color,
-    }
-}
-
-/// `ground_force_r_vy` → `ground_force_r_vy: right, vertical`.
-fn grf_title(label: &str) -> String {
-    let side = if label.contains("_r_") {
-        "right, "
-    } else if label.contains("_l_") {
-        "left, "
-    } else {
-        ""
-    };
-    let axis = match &label[label.len().saturating_sub(2)..] {
-        "vx" => "fore-aft (x)",
-        "vy" => "vertical (y)",
-        _ => "medio-lateral (z)",
-    };
-    format!("{label}: {side}{axis}")
-}
-
-/// Ground reaction forces (`*_force_*_vx|vy|vz` columns that are not all zero).
-fn grf_figure(
-    title: &str,
-    grf: &Trajectory,
-    reference: Option<&Trajectory>,
-) -> Result<PanelGrid, PlotError> {
-    let is_force =
-        |l: &str| l.contains("force") && ["_vx", "_vy", "_vz"].iter().any(|s| l.ends_with(s));
-    let mut panels = Vec::new();
-    for (k, label) in grf.labels.iter().enumerate() {
-        let ours = line("solution", grf, k, 1.0, LineStyle::Solid, 0);
-        let theirs = reference.and_then(|r| {
-            r.labels
-                .iter()
-                .position(|l| l == label)
-                .map(|c| line("reference", r, c, 1.0, LineStyle::Dashed, 1))
-        });
-        let lines: Vec<Line> = std::iter::once(ours).chain(theirs).collect();
-        let zero = lines.iter().all(|l| l.points.iter().all(|p| p.1 == 0.0));
-        if is_force(label) && !zero {
-            panels.push(Panel {
-                title: grf_title(label),
-                x_label: "time (s)".into(),
-                y_label: "force (N)".into(),
-                log_y: false,
-                lines,
-            });
-        }
-    }
-    if panels.is_empty() {
-        return Err(PlotError::Data {
-            plot: "grf".into(),
-            message: "grf.sto has no non-zero *_force_*_v[xyz] column".into(),
-        });
-    }
-    let with_ref = if reference.is_some() {
-        " (dashed: reference)"
-    } else {
-        ""
-    };
-    Ok(PanelGrid {
-        title: format!("{title}: ground reaction forces{with_ref}"),
-        columns: grid_columns(panels.len()),
-        panels,
-    })
 }

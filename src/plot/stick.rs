@@ -199,6 +199,8 @@ pub struct StickFigure {
     pub title: String,
     /// Frames in time order.
     pub frames: Vec<StickFrame>,
+    /// Vertical axis label (`height y (m)` for sagittal views).
+    pub y_label: String,
 }
 
 impl StickFigure {
@@ -270,7 +272,7 @@ impl Figure for StickFigure {
             .configure_mesh()
             .disable_x_mesh()
             .disable_x_axis()
-            .y_desc("height y (m)")
+            .y_desc(&self.y_label)
             .y_label_formatter(&|y: &f64| super::figure::tick(*y, false, y1 - y0))
             .max_light_lines(1)
             .label_style((FAMILY, 14))
