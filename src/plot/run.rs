@@ -105,26 +105,32 @@ enum RunModel {
 }
 
 impl RunModel {
+    /// An `.osim` model named by the run first (see [`find_model_path`]), else a built-in
+    /// model of a problem file that parses.
     fn find(dir: &Path, problem: &str, doc: &toml::Table) -> Self {
-        if let Ok(p) = crate::spec::parse(problem, Path::new("problem.toml")) {
-            use crate::spec::ModelSpec;
-            let lengths = p.model.link_lengths().unwrap_or([1.0, 1.0]);
-            return RunModel::Builtin(match &p.model {
-                ModelSpec::Pendulum(m) => Linkage::Pendulum(m.length),
-                ModelSpec::Acrobot(_) => Linkage::Hanging(lengths),
-                _ => Linkage::Planar(lengths),
-            });
+        if let Some(path) = find_model_path(dir, problem, doc) {
+            #[cfg(feature = "osim")]
+            return match crate::model::import::osim::load_osim(&path) {
+                Ok(m) => RunModel::Osim(Box::new(m)),
+                Err(e) => RunModel::Unknown(e.to_string()),
+            };
+            #[cfg(not(feature = "osim"))]
+            return RunModel::Unknown(format!("{}: built without OpenSim import", path.display()));
         }
-        let Some(path) = find_model_path(dir, problem, doc) else {
+        let Ok(p) = crate::spec::parse(problem, Path::new("problem.toml")) else {
             return RunModel::Unknown("the run names no model".into());
         };
-        #[cfg(feature = "osim")]
-        match crate::model::import::osim::load_osim(&path) {
-            Ok(m) => RunModel::Osim(Box::new(m)),
-            Err(e) => RunModel::Unknown(e.to_string()),
+        use crate::spec::ModelSpec;
+        let lengths = p.model.link_lengths().unwrap_or([1.0, 1.0]);
+        #[allow(unreachable_patterns)] // model kinds added later are not drawn as linkages
+        match &p.model {
+            ModelSpec::Pendulum(m) => RunModel::Builtin(Linkage::Pendulum(m.length)),
+            ModelSpec::Acrobot(_) => RunModel::Builtin(Linkage::Hanging(lengths)),
+            ModelSpec::Arm2(_) | ModelSpec::Arm2Muscle(_) => {
+                RunModel::Builtin(Linkage::Planar(lengths))
+            }
+            _ => RunModel::Unknown("no linkage for this model type".into()),
         }
-        #[cfg(not(feature = "osim"))]
-        RunModel::Unknown(format!("{}: built without OpenSim import", path.display()))
     }
 
     fn is_rotational(&self, coordinate: &str) -> bool {
