@@ -168,3 +168,35 @@ fn reference_is_matched_by_name_and_angles_are_in_degrees() {
     assert_eq!(figs[2].1.panels[0].title, "tau_hip");
     assert_eq!(figs[2].1.panels[0].lines[0].points[0].1, 1.0);
 }
+
+#[test]
+fn model_path_comes_from_summary_or_the_resolved_header() {
+    let dir = temp_dir("model-path");
+    let problem = "# Relative paths in it are relative to: /data/problems\n\
+        name = 'g'\n[model]\nfile = '../models/gait.osim'\nmass = 1.0\n";
+    let doc: toml::Table = problem.parse().unwrap();
+    let found = sinew::plot::find_model_path(&dir, problem, &doc).unwrap();
+    assert_eq!(found, Path::new("/data/problems/../models/gait.osim"));
+    // Without the header the run directory is the base; without an .osim string, nothing.
+    let bare = "[model]\nfile = 'm.osim.xml'\n";
+    let doc: toml::Table = bare.parse().unwrap();
+    assert_eq!(
+        sinew::plot::find_model_path(&dir, bare, &doc),
+        Some(dir.join("m.osim.xml"))
+    );
+    let none: toml::Table = "[model]\ntype = 'pendulum'\n".parse().unwrap();
+    assert_eq!(sinew::plot::find_model_path(&dir, "", &none), None);
+    // summary.json's model_file wins when the file exists.
+    let model = dir.join("real.osim");
+    std::fs::write(&model, "<OpenSimDocument/>").unwrap();
+    std::fs::write(
+        dir.join("summary.json"),
+        serde_json::json!({ "model_file": model }).to_string(),
+    )
+    .unwrap();
+    assert_eq!(
+        sinew::plot::find_model_path(&dir, problem, &doc),
+        Some(model)
+    );
+    std::fs::remove_dir_all(dir).ok();
+}
