@@ -5,6 +5,7 @@
 
 use clap::{Parser, Subcommand};
 use sinew::observe::{ProgressLine, StopFlag};
+use sinew::spec::Override;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -24,11 +25,24 @@ enum Command {
         /// Output directory (default: runs/<name>-<UTC timestamp>/).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Override a value of the problem file before it is read, e.g.
+        /// `--set problem.intervals=50`, `--set solver.ipopt.tol=1e-6`,
+        /// `--set 'cost.goal=[3.14, 0]'` (repeatable; the value is TOML, bare words are strings).
+        #[arg(long = "set", value_name = "KEY=VALUE", value_parser = parse_override)]
+        set: Vec<Override>,
     },
     /// Validate a problem file without solving.
     Check {
         /// The problem file (TOML).
         file: PathBuf,
+        /// Override a value before checking (as for `solve`).
+        #[arg(long = "set", value_name = "KEY=VALUE", value_parser = parse_override)]
+        set: Vec<Override>,
+    },
+    /// Regenerate the plots of a run directory (SVG and PNG into <run-dir>/plots/).
+    Plot {
+        /// The run directory written by `sinew solve`.
+        run_dir: PathBuf,
     },
     /// Inverse dynamics from an OpenSim InverseDynamicsTool setup file (model, coordinates,
     /// external loads, time range, low-pass cutoff); writes the generalised forces `.sto`.
@@ -91,15 +105,16 @@ fn version() -> String {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Check { file } => match sinew::spec::load(&file) {
-            Ok(p) => {
+        Command::Check { file, set } => match sinew::spec::load_with(&file, &set) {
+            Ok((p, _)) => {
                 println!("{}: ok ({})", file.display(), p.name);
                 ExitCode::SUCCESS
             }
             Err(e) => fail(2, &e),
         },
-        Command::Solve { file, out } => solve(&file, out),
+        Command::Solve { file, out, set } => solve(&file, out, &set),
         Command::Model { command } => model_command(command),
+        Command::Plot { run_dir } => plot(&run_dir, true),
         Command::Id { setup, out } => inverse_dynamics(&setup, out),
     }
 }
@@ -210,6 +225,79 @@ fn model_command(_command: ModelCommand) -> ExitCode {
     )
 }
 
+/// Write the plots of `dir`; failures are warnings. With `strict`, an unusable directory
+/// is bad input (exit 2).
+#[cfg(feature = "plot")]
+fn plot(dir: &Path, strict: bool) -> ExitCode {
+    match sinew::plot::plot_run_dir(dir) {
+        Ok(r) => {
+            for w in &r.warnings {
+                eprintln!("sinew: warning: plot skipped: {w}");
+            }
+            let n = r.written.len() / 2;
+            eprintln!(
+                "sinew: {n} plots (SVG + PNG) in {}",
+                dir.join("plots").display()
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) if strict => fail(2, &e),
+        Err(e) => {
+            eprintln!("sinew: warning: no plots: {e}");
+            ExitCode::SUCCESS
+        }
+    }
+}
+
+#[cfg(not(feature = "plot"))]
+fn plot(_dir: &Path, strict: bool) -> ExitCode {
+    if strict {
+        return fail(2, &"this sinew was built without plots (feature `plot`)");
+    }
+    ExitCode::SUCCESS
+}
+
+/// Record where the run came from in `summary.json` (`source_file`, `overrides`, and
+/// `model_file` when the problem names an `.osim` model), so plots and readers can find the
+/// model without the original directory layout.
+fn annotate_summary(out: &Path, file: &Path, set: &[Override], resolved: &str) {
+    let path = out.join("summary.json");
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        return;
+    };
+    let Ok(mut v) = serde_json::from_str::<serde_json::Value>(&text) else {
+        return;
+    };
+    let abs = std::path::absolute(file).unwrap_or_else(|_| file.to_path_buf());
+    v["source_file"] = abs.display().to_string().into();
+    v["overrides"] = set
+        .iter()
+        .map(|o| o.text.clone())
+        .collect::<Vec<_>>()
+        .into();
+    #[cfg(feature = "plot")]
+    {
+        let doc: toml::Table = resolved.parse().unwrap_or_default();
+        if let Some(m) = sinew::plot::find_model_path(out, resolved, &doc) {
+            v["model_file"] = std::path::absolute(&m)
+                .unwrap_or(m)
+                .display()
+                .to_string()
+                .into();
+        }
+    }
+    #[cfg(not(feature = "plot"))]
+    let _ = resolved;
+    let text = serde_json::to_string_pretty(&v).unwrap_or_default() + "\n";
+    if let Err(e) = sinew::trajectory::write_atomic(&path, text.as_bytes()) {
+        eprintln!("sinew: warning: {}: {e}", path.display());
+    }
+}
+
+fn parse_override(s: &str) -> Result<Override, String> {
+    s.parse()
+}
+
 fn fail(code: u8, e: &dyn std::fmt::Display) -> ExitCode {
     eprintln!("error: {e}");
     ExitCode::from(code)
@@ -222,15 +310,15 @@ fn default_run_dir(name: &str) -> PathBuf {
     PathBuf::from("runs").join(format!("{name}-{}", stamp.trim_end_matches('Z')))
 }
 
-fn solve(file: &Path, out: Option<PathBuf>) -> ExitCode {
-    let text = std::fs::read_to_string(file).unwrap_or_default();
+fn solve(file: &Path, out: Option<PathBuf>, set: &[Override]) -> ExitCode {
+    let source = std::fs::read_to_string(file).unwrap_or_default();
     if matches!(
-        sinew::spec::study_kind(&text).as_deref(),
+        sinew::spec::study_kind(&source).as_deref(),
         Some("track" | "predict")
     ) {
-        return solve_walking(file, &text, out);
+        return solve_walking(file, out, set);
     }
-    let problem = match sinew::spec::load(file) {
+    let (problem, text) = match sinew::spec::load_with(file, set) {
         Ok(p) => p,
         Err(e) => return fail(2, &e),
     };
@@ -249,12 +337,12 @@ fn solve(file: &Path, out: Option<PathBuf>) -> ExitCode {
     );
     let mut progress = ProgressLine::new(std::io::stderr());
     let r = sinew::tools::run(&problem, &text, &out, &mut progress, stop);
-    report(r, &out)
+    finish(r, &out, file, set, &text)
 }
 
 #[cfg(feature = "ipopt")]
-fn solve_walking(file: &Path, text: &str, out: Option<PathBuf>) -> ExitCode {
-    let spec = match sinew::spec::load_walking(file) {
+fn solve_walking(file: &Path, out: Option<PathBuf>, set: &[Override]) -> ExitCode {
+    let (spec, text) = match sinew::spec::load_walking_with(file, set) {
         Ok(p) => p,
         Err(e) => return fail(2, &e),
     };
@@ -272,14 +360,26 @@ fn solve_walking(file: &Path, text: &str, out: Option<PathBuf>) -> ExitCode {
         out.display()
     );
     let mut progress = ProgressLine::new(std::io::stderr());
-    let r = sinew::tools::walking_study::run(file, &spec, text, &out, &mut progress, stop);
-    report(r, &out)
+    let r = sinew::tools::walking_study::run(file, &spec, &text, &out, &mut progress, stop);
+    finish(r, &out, file, set, &text)
 }
 
-/// Print the outcome of a solve and choose the exit code (0 solved, 3 not converged but
-/// results written, 2 bad input, 1 other).
-fn report(r: Result<sinew::tools::RunOutcome, sinew::Error>, out: &Path) -> ExitCode {
-    match r {
+/// Annotate and plot the run directory, print the outcome and choose the exit code
+/// (0 solved, 3 not converged but results written, 2 bad input, 1 other).
+fn finish(
+    result: Result<sinew::tools::RunOutcome, sinew::Error>,
+    out: &Path,
+    file: &Path,
+    set: &[Override],
+    text: &str,
+) -> ExitCode {
+    if out.join("summary.json").is_file() {
+        annotate_summary(out, file, set, text);
+    }
+    if out.is_dir() {
+        let _ = plot(out, false);
+    }
+    match result {
         Ok(s) => {
             eprintln!(
                 "sinew: {} after {} iterations, objective {:.8e}, max violation {:.2e}, {:.3} s",
@@ -302,7 +402,7 @@ fn report(r: Result<sinew::tools::RunOutcome, sinew::Error>, out: &Path) -> Exit
 }
 
 #[cfg(not(feature = "ipopt"))]
-fn solve_walking(_file: &Path, _text: &str, _out: Option<PathBuf>) -> ExitCode {
+fn solve_walking(_file: &Path, _out: Option<PathBuf>, _set: &[Override]) -> ExitCode {
     fail(
         2,
         &"walking studies (track/predict) need Ipopt; this sinew was built without it",

@@ -30,10 +30,12 @@
 
 mod cost;
 mod models;
+pub mod overrides;
 pub mod walking;
 
 pub use cost::{CostSpec, TerminalKind};
 pub use models::{AcrobotParams, Arm2Params, MuscleArmParams};
+pub use overrides::{load_with, parse_with, Override};
 
 use crate::dynamics::{Dynamics, Pendulum};
 use serde::{Deserialize, Serialize};
@@ -68,6 +70,14 @@ pub enum SpecError {
         /// File.
         path: PathBuf,
         /// What is wrong, naming the key.
+        message: String,
+    },
+    /// A `--set key=value` override that cannot be applied or makes the document invalid.
+    #[error("--set {set}: {message}")]
+    Override {
+        /// The override as given (`problem.intervals=50`).
+        set: String,
+        /// What is wrong.
         message: String,
     },
 }
@@ -221,18 +231,27 @@ pub fn study_kind(text: &str) -> Option<String> {
     v.get("study")?.get("kind")?.as_str().map(str::to_string)
 }
 
-/// Read, parse and validate a walking problem file ([`walking`]).
-pub fn load_walking(path: &Path) -> Result<walking::WalkingFile, SpecError> {
-    let text = std::fs::read_to_string(path).map_err(|source| SpecError::Read {
-        path: path.into(),
-        source,
-    })?;
-    let w: walking::WalkingFile = parse_as(&text, path)?;
+/// Parse and validate a walking problem file's text ([`walking`]).
+pub fn parse_walking(text: &str, path: &Path) -> Result<walking::WalkingFile, SpecError> {
+    let w: walking::WalkingFile = parse_as(text, path)?;
     w.validate().map_err(|message| SpecError::Invalid {
         path: path.into(),
         message,
     })?;
     Ok(w)
+}
+
+/// Read a walking problem file, apply `--set` overrides, parse and validate it; also returns
+/// the resolved document (see [`overrides::parse_with`]).
+pub fn load_walking_with(
+    path: &Path,
+    set: &[overrides::Override],
+) -> Result<(walking::WalkingFile, String), SpecError> {
+    let text = std::fs::read_to_string(path).map_err(|source| SpecError::Read {
+        path: path.into(),
+        source,
+    })?;
+    overrides::parse_with_by(&text, path, set, parse_walking)
 }
 
 /// Deserialize `text` as `T`, mapping errors to `file:line:col` messages.
