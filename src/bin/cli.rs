@@ -40,6 +40,20 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Computed Muscle Control from an OpenSim CMCTool setup file (model, reserves, tasks,
+    /// control constraints, external loads, desired kinematics); writes states, controls,
+    /// actuation forces, position errors and a summary.
+    Cmc {
+        /// The setup file (e.g. walk_Setup_CMC.xml).
+        #[arg(long)]
+        setup: PathBuf,
+        /// Output directory (default: the setup's results_directory).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Do not print a line per control interval.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Work with musculoskeletal model files (OpenSim .osim).
     Model {
         #[command(subcommand)]
@@ -94,6 +108,7 @@ fn main() -> ExitCode {
         Command::Solve { file, out } => solve(&file, out),
         Command::Model { command } => model_command(command),
         Command::Id { setup, out } => inverse_dynamics(&setup, out),
+        Command::Cmc { setup, out, quiet } => cmc(&setup, out, quiet),
     }
 }
 
@@ -114,6 +129,38 @@ fn inverse_dynamics(setup: &Path, out: Option<PathBuf>) -> ExitCode {
         }
         Err(e) => fail(2, &e),
     }
+}
+
+/// Exit 0 when the run reached the final time, 3 when it stopped early (outputs hold the
+/// rows computed before), 2 for bad input.
+#[cfg(feature = "osim")]
+fn cmc(setup: &Path, out: Option<PathBuf>, quiet: bool) -> ExitCode {
+    match sinew::tools::cmc::tool::run_setup(setup, out.as_deref(), !quiet) {
+        Ok(run) => {
+            for p in &run.files {
+                println!("wrote {}", p.display());
+            }
+            eprintln!(
+                "sinew cmc: {} intervals in {:.2} s (+ {:.2} s setup)",
+                run.result.intervals.len(),
+                run.result.seconds,
+                run.setup_seconds
+            );
+            match &run.result.failure {
+                None => ExitCode::SUCCESS,
+                Some(f) => {
+                    eprintln!("error: CMC stopped at t = {:.4} s: {}", f.time, f.cause);
+                    ExitCode::from(3)
+                }
+            }
+        }
+        Err(e) => fail(2, &e),
+    }
+}
+
+#[cfg(not(feature = "osim"))]
+fn cmc(_setup: &Path, _out: Option<PathBuf>, _quiet: bool) -> ExitCode {
+    fail(2, &"`sinew cmc` needs OpenSim import (feature `osim`)")
 }
 
 #[cfg(not(feature = "osim"))]

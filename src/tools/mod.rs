@@ -8,6 +8,7 @@
 
 #[cfg(feature = "ipopt")]
 mod collocation;
+pub mod cmc;
 mod ilqr;
 pub mod inverse_dynamics;
 pub mod model_report;

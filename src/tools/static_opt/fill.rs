@@ -32,6 +32,20 @@ impl StaticOptimization {
             ))),
             None => Ok(()),
         }?;
+        if let Some(bd) = f.muscle_bounds {
+            chk("muscle_bounds", bd.len(), nm)?;
+            if let Some((i, &(lo, hi))) = bd
+                .iter()
+                .enumerate()
+                .find(|(_, (lo, hi))| !(lo.is_finite() && hi.is_finite() && lo <= hi))
+            {
+                return Err(StaticOptError::Invalid(format!(
+                    "frame at t = {}: muscle '{}': bounds [{lo}, {hi}] must be finite with \
+                     min ≤ max",
+                    f.time, self.muscles[i].name
+                )));
+            }
+        }
         match self
             .layout
             .off_pattern
@@ -69,6 +83,14 @@ impl StaticOptimization {
                     a_vals[s + j] = col[r * nc + j] * res.optimal_force;
                 }
             }
+        }
+        // Muscle bound rows come first among the bounds: (−a ≤ −min, a ≤ max) per muscle.
+        for (i, m) in self.muscles.iter().enumerate() {
+            let (lo, hi) = f
+                .muscle_bounds
+                .map_or((m.min_activation, m.max_activation), |bd| bd[i]);
+            b[nc + 2 * i] = -lo;
+            b[nc + 2 * i + 1] = hi;
         }
         if self.layout.kind == Kind::Cone {
             self.cone_scales(f, b, q);

@@ -106,8 +106,8 @@ pub(crate) fn residual(so: &StaticOptimization, s: &Solution, work: &mut [f64]) 
         primal_scaled: primal / bmax.max(1.0),
         ..KktResidual::default()
     };
-    for (l, &(v, sign, rhs)) in so.layout.bounds.iter().enumerate() {
-        let z = s.z_bounds[l];
+    for (l, &(v, sign, _)) in so.layout.bounds.iter().enumerate() {
+        let (z, rhs) = (s.z_bounds[l], s.b[so.nc() + l]);
         work[v] += sign * z;
         let slack = rhs - sign * s.x[v];
         out.bounds = out.bounds.max(-slack);

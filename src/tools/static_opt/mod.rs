@@ -174,6 +174,10 @@ pub struct Frame<'a> {
     /// Columns of the [`ReserveAction::PerFrame`] reserves, column-major `nc × nr` over
     /// *all* reserves (columns of coordinate reserves are ignored); `None` if there are none.
     pub reserve_columns: Option<&'a [f64]>,
+    /// Per-frame activation bounds `(min, max)` per muscle, replacing
+    /// [`SoMuscle::min_activation`]/[`SoMuscle::max_activation`] for this frame (e.g. CMC's
+    /// reachable force range); `None` keeps the muscles' own bounds.
+    pub muscle_bounds: Option<&'a [(f64, f64)]>,
 }
 
 /// The static-optimisation model: names, weights, bounds, reserves and the problem layout.

@@ -109,9 +109,10 @@ impl StaticOptimization {
     }
 
     /// Fix actuators whose bound multiplier exceeds its slack at that bound.
-    fn guess_active(&self, pol: &mut Polish, z_bounds: &[f64]) {
+    fn guess_active(&self, pol: &mut Polish, z_bounds: &[f64], b: &[f64]) {
         pol.fixed.iter_mut().for_each(|f| *f = false);
-        for (l, &(v, sign, rhs)) in self.layout.bounds.iter().enumerate() {
+        for (l, &(v, sign, _)) in self.layout.bounds.iter().enumerate() {
+            let rhs = b[self.nc() + l];
             let slack = rhs - sign * pol.x[v];
             if z_bounds[l] > slack {
                 pol.fixed[v] = true;
@@ -169,10 +170,11 @@ impl StaticOptimization {
     /// Implied bound multipliers of the fixed actuators. Frees a fixed actuator whose
     /// multiplier is negative and fixes a free one that left its bounds; true if nothing
     /// changed (the active set is consistent).
-    fn update_active_set(&self, pol: &mut Polish) -> bool {
+    fn update_active_set(&self, pol: &mut Polish, b: &[f64]) -> bool {
         let (nc, p) = (self.nc(), self.exponent());
         let mut consistent = true;
-        for (l, &(v, sign, rhs)) in self.layout.bounds.iter().enumerate() {
+        for (l, &(v, sign, _)) in self.layout.bounds.iter().enumerate() {
+            let rhs = b[nc + l];
             pol.zb[l] = 0.0;
             let at_bound = (sign * pol.x[v] - rhs).abs() <= 1e-15 * rhs.abs().max(1.0);
             if !pol.fixed[v] {
@@ -214,7 +216,7 @@ impl StaticOptimization {
         let na = pol.x.len();
         pol.x.copy_from_slice(&x[..na]);
         self.dense_m(a_vals, &mut pol.m);
-        self.guess_active(pol, z_bounds);
+        self.guess_active(pol, z_bounds, b);
         for _ in 0..6 {
             pol.lam.copy_from_slice(z_eq);
             for k in (0..na).filter(|&k| !pol.fixed[k]) {
@@ -227,7 +229,7 @@ impl StaticOptimization {
                     Some(_) => {}
                 }
             }
-            if self.update_active_set(pol) {
+            if self.update_active_set(pol, b) {
                 return pol.x.iter().all(|v| v.is_finite());
             }
         }

@@ -33,6 +33,7 @@ impl FrameData {
             passive_force: &self.passive_force,
             tau: &self.tau,
             reserve_columns: self.reserve_columns.as_deref(),
+            muscle_bounds: None,
         }
     }
 }

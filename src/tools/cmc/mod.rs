@@ -1,0 +1,141 @@
+//! Computed Muscle Control (seed §6.2.2, eq 6.5; Thelen, Anderson & Delp 2003; Thelen &
+//! Anderson 2006; OpenSim's CMCTool): a muscle-driven forward simulation that tracks measured
+//! kinematics.
+//!
+//! Every control interval `[t, t + Δt]` (`cmc_time_window`, default 0.01 s):
+//! 1. **Desired accelerations** per tracked coordinate (`CMC_Joint` task, gains kp, kv):
+//!    `q̈_des = q̈_exp(t+Δt) + kv (q̇_exp(t+Δt) − q̇(t)) + kp (q_exp(t+Δt) − q(t))`.
+//! 2. **Reachable forces**: each muscle's activation and fiber states are integrated over the
+//!    interval with the excitation at its lower and upper bound, the musculotendon length
+//!    moving from the simulated state to the desired kinematics ([`predictor`]); this gives
+//!    the force range `[F_min, F_max]` at `t + Δt`.
+//! 3. **Fast target** (OpenSim's `use_fast_optimization_target`), a QP solved by Clarabel
+//!    through [`crate::tools::static_opt`] (assembled once, data updated per interval):
+//!    `min Σᵢ (Fᵢ/F0ᵢ)² + Σᵣ cᵣ²` s.t. `R(q) F + Σᵣ B_r F°ᵣ cᵣ = τ_req`,
+//!    `F_min ≤ F ≤ F_max`, reserve control bounds, where
+//!    `τ_req = M(q) q̈_des + b(q, q̇) − τ_limits − Σ Jᵀ f_ext` (the desired accelerations as
+//!    equality constraints). If no forces within bounds meet them, the interval is re-solved
+//!    with a heavily weighted free torque per coordinate (the penalty form; static
+//!    optimisation's elastic fallback) and reported with the coordinate that lacked force.
+//! 4. **Excitations**: per muscle, the excitation whose predicted end-of-interval force is
+//!    the optimal one (root of force vs excitation, linear between the two bounds then
+//!    refined, [`predictor::excitation_for_force`]).
+//! 5. **Forward simulation** of the full state `[q, q̇, a, f̃T]` over the interval with the
+//!    excitations and reserve controls held constant, by an adaptive Dormand–Prince 5(4)
+//!    ([`integrator`], tolerance = `integrator_error_tolerance`), with the external loads.
+//!
+//! **Initial state** (OpenSim's CMCTool: the first 0.03 s settle the muscle states): q, q̇
+//! from the desired kinematics at `t0`, activations 0.05 (clamped to the excitation bounds),
+//! fiber states at equilibrium; CMC runs over `[t0, t0 + 0.03]`; then q, q̇ are reset to the
+//! desired kinematics at `t0 + 0.03`, the muscle states kept, and the recorded run starts
+//! there (OpenSim's outputs of the shared walk also start at 0.63 s for `initial_time` 0.6).
+//!
+//! Muscles are integrated with the model's own muscle law: for subject01.osim that is the
+//! De Groote–Fregly model the importer substitutes for Millard2012 (OpenSim integrates
+//! Millard), with its compliant tendon (tendon-force state).
+//!
+//! Units: SI, angles in radians (outputs in OpenSim's conventions, see [`output`]). Failures
+//! during a run (NaN, integrator failure, an interval the penalty form cannot solve) stop the
+//! run and are returned in [`CmcResult::failure`] with the time and cause; everything computed
+//! before is kept.
+
+pub mod desired;
+pub mod integrator;
+pub mod output;
+pub mod plant;
+pub mod predictor;
+mod run;
+pub mod setup;
+mod step;
+#[cfg(feature = "osim")]
+pub mod tool;
+
+pub use run::{Cmc, CmcFailure, CmcInputs, CmcResult, IntervalReport, IntervalStatus};
+
+/// Setup failures of CMC; every message names the offending file, element, muscle or
+/// coordinate.
+#[derive(Debug, thiserror::Error)]
+pub enum CmcError {
+    /// A setup, tasks or constraints file is unreadable or wrong.
+    #[error("CMC setup {file}: {message}")]
+    Setup {
+        /// The file.
+        file: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// Inconsistent inputs (names, time range, bounds).
+    #[error("CMC: {0}")]
+    Invalid(String),
+    /// Desired kinematics or inverse-dynamics preparation failed.
+    #[error(transparent)]
+    Id(#[from] crate::tools::inverse_dynamics::IdError),
+    /// A storage or loads file could not be read.
+    #[error(transparent)]
+    Storage(#[from] crate::trajectory::storage::StorageError),
+    /// The per-interval optimisation could not be set up.
+    #[error(transparent)]
+    StaticOpt(#[from] crate::tools::static_opt::StaticOptError),
+    /// The model could not be imported.
+    #[cfg(feature = "osim")]
+    #[error(transparent)]
+    Osim(#[from] crate::model::import::osim::OsimError),
+    /// Initial fiber equilibrium failed.
+    #[error(transparent)]
+    Muscle(#[from] crate::model::muscle::MuscleError),
+    /// Writing results failed.
+    #[error("CMC output {path}: {source}")]
+    Io {
+        /// The path.
+        path: String,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+}
+
+/// CMC settings (defaults: OpenSim CMCTool's).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CmcSettings {
+    /// Control interval Δt (s), OpenSim `cmc_time_window`.
+    pub time_window: f64,
+    /// Settling time at the start (s), OpenSim's 0.03.
+    pub settle: f64,
+    /// Initial activation before settling.
+    pub initial_activation: f64,
+    /// Forward-integration tolerances.
+    pub integrator: integrator::IntegratorSettings,
+    /// Weight of the penalty torques when the acceleration constraints are infeasible.
+    pub penalty_weight: f64,
+}
+
+impl Default for CmcSettings {
+    fn default() -> Self {
+        Self {
+            time_window: 0.01,
+            settle: 0.03,
+            initial_activation: 0.05,
+            integrator: integrator::IntegratorSettings::default(),
+            penalty_weight: 1e4,
+        }
+    }
+}
+
+impl CmcSettings {
+    /// Check every value; the error names the setting.
+    pub fn validate(&self) -> Result<(), CmcError> {
+        let i = &self.integrator;
+        let checks = [
+            ("time_window", self.time_window > 0.0 && self.time_window.is_finite()),
+            ("settle", self.settle >= 0.0 && self.settle.is_finite()),
+            ("initial_activation", (0.0..=1.0).contains(&self.initial_activation)),
+            ("integrator tolerances", i.rtol > 0.0 && i.atol > 0.0),
+            ("integrator step sizes", i.min_step > 0.0 && i.max_step >= i.min_step),
+            ("penalty_weight", self.penalty_weight > 0.0 && self.penalty_weight.is_finite()),
+        ];
+        match checks.iter().find(|(_, ok)| !ok) {
+            Some((name, _)) => Err(CmcError::Invalid(format!("setting {name} is out of range"))),
+            None => Ok(()),
+        }
+    }
+}

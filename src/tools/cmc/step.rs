@@ -1,0 +1,221 @@
+//! One control interval: desired accelerations, reachable forces, QP, excitations, forward
+//! simulation (steps 1–5 of the module docs).
+
+use super::predictor::{excitation_for_force, predict_force, LengthPath};
+use super::run::{Cmc, CmcFailure, IntervalReport, IntervalStatus, Workspace};
+use crate::model::MotionType;
+use crate::tools::static_opt::{Frame, FrameStatus};
+use std::time::Instant;
+
+fn fail(time: f64, cause: String) -> CmcFailure {
+    CmcFailure { time, cause }
+}
+
+impl Cmc<'_> {
+    /// Advance `x` from `t` to `t1`; on failure `x` is left at its value at `t`.
+    pub(super) fn step(
+        &self,
+        ws: &mut Workspace,
+        t: f64,
+        t1: f64,
+        x: &mut [f64],
+    ) -> Result<IntervalReport, CmcFailure> {
+        let start = Instant::now();
+        let m = self.plant.model;
+        let (nq, nm) = (m.nq(), m.nm());
+        if let Some(k) = x.iter().position(|v| !v.is_finite()) {
+            return Err(fail(t, format!("state {k} is not finite")));
+        }
+        let mode: u8 = std::env::var("SINEW_CMC_MODE").ok().and_then(|v| v.parse().ok()).unwrap_or(0);
+        let dt = t1 - t;
+        let mut pq = x[..nq].to_vec();
+        let mut pv = x[nq..2 * nq].to_vec();
+        if mode == 1 {
+            self.desired.eval(t, &mut ws.qe, &mut ws.ve, &mut ws.ae);
+        } else {
+            self.desired.eval(t1, &mut ws.qe, &mut ws.ve, &mut ws.ae);
+        }
+        if mode == 2 {
+            let (u, c) = ws.controls.split_at(nm);
+            let mut xd = std::mem::take(&mut ws.xdot);
+            if self.plant.rhs(&mut ws.plant, t, x, u, c, &mut xd).is_ok() {
+                for j in 0..nq {
+                    pq[j] += pv[j] * dt + 0.5 * xd[nq + j] * dt * dt;
+                    pv[j] += xd[nq + j] * dt;
+                }
+            }
+            ws.xdot = xd;
+        }
+        for j in 0..nq {
+            ws.qdd[j] = self.kv[j] * (ws.ve[j] - pv[j]) + self.kp[j] * (ws.qe[j] - pq[j]);
+        }
+        if mode == 1 {
+            self.desired.eval(t1, &mut ws.qe, &mut ws.ve, &mut ws.ae);
+        }
+        for j in 0..nq {
+            ws.qdd[j] += ws.ae[j];
+        }
+        let (q, v) = (&x[..nq], &x[nq..2 * nq]);
+        self.plant.required_forces(&mut ws.plant, t, q, v, &ws.qdd);
+        ws.tau.copy_from_slice(&ws.plant.d.tau);
+        // Lengths at the interval end along the desired kinematics, then at the state (the
+        // moment arms of the QP are those at the state).
+        self.plant.muscle_geometry(&mut ws.plant, &ws.qe, &ws.ve);
+        ws.len1.copy_from_slice(&ws.plant.lengths);
+        ws.spd1.copy_from_slice(&ws.plant.speeds);
+        self.plant.muscle_geometry(&mut ws.plant, q, v);
+        ws.len0.copy_from_slice(&ws.plant.lengths);
+        ws.spd0.copy_from_slice(&ws.plant.speeds);
+        ws.r.copy_from_slice(&ws.plant.r);
+        self.plant.reserve_columns(&mut ws.plant, q, &mut ws.cols);
+        self.force_ranges(ws, t, t1, x)?;
+        let qp_start = Instant::now();
+        let status = self.solve_qp(ws, t)?;
+        let qp_seconds = qp_start.elapsed().as_secs_f64();
+        self.excitations(ws, t, t1, x)?;
+        let (u, c) = ws.controls.split_at(nm);
+        let plant = &self.plant;
+        let pw = &mut ws.plant;
+        let mut f = |tt: f64, y: &[f64], dy: &mut [f64]| plant.rhs(pw, tt, y, u, c, dy);
+        let x0 = x.to_vec();
+        match ws.ig.integrate(&mut f, t, t1, x) {
+            Ok(stats) => Ok(self.report(ws, t, t1, x, status, qp_seconds, start, stats.accepted)),
+            Err(e) => {
+                x.copy_from_slice(&x0);
+                Err(fail(t, format!("forward integration failed: {e}")))
+            }
+        }
+    }
+
+    /// `[F_min, F_max]` at t1 per muscle from the excitation bounds.
+    fn force_ranges(&self, ws: &mut Workspace, t: f64, t1: f64, x: &[f64]) -> Result<(), CmcFailure> {
+        let m = self.plant.model;
+        let (nq, nm) = (m.nq(), m.nm());
+        let mut y = [0.0; 2];
+        for (i, mus) in m.muscles.muscles.iter().enumerate() {
+            let path = self.path(ws, i, t, t1);
+            let st = (x[2 * nq + i], x[2 * nq + nm + i]);
+            let (lo, hi) = self.excitation_bounds[i];
+            let mut f = [0.0; 2];
+            for (fk, u) in f.iter_mut().zip([lo, hi]) {
+                *fk = predict_force(mus, &mut ws.ig_muscle, st, u, &path, &mut y).map_err(|e| {
+                    fail(t, format!("muscle '{}': force prediction: {e}", mus.name()))
+                })?;
+            }
+            let [fmin, fmax] = f;
+            ws.fbounds[i] = (fmin.min(fmax), fmax.max(fmin));
+            let f0 = ws.f0[i];
+            ws.bounds[i] = (ws.fbounds[i].0 / f0, ws.fbounds[i].1 / f0);
+        }
+        Ok(())
+    }
+
+    fn path(&self, ws: &Workspace, i: usize, t: f64, t1: f64) -> LengthPath {
+        LengthPath {
+            t: (t, t1),
+            length: (ws.len0[i], ws.len1[i]),
+            speed: (ws.spd0[i], ws.spd1[i]),
+        }
+    }
+
+    /// The fast-target QP; falls back to the penalty form when infeasible. Leaves
+    /// `F/F0` in `ws.controls[..nm]` and reserve controls in `ws.controls[nm..]`.
+    fn solve_qp(&self, ws: &mut Workspace, t: f64) -> Result<IntervalStatus, CmcFailure> {
+        let nm = self.plant.model.nm();
+        let frame = Frame {
+            time: t,
+            moment_arms: &ws.r,
+            active_force: &ws.f0,
+            passive_force: &ws.zeros,
+            tau: &ws.tau,
+            reserve_columns: Some(&ws.cols),
+            muscle_bounds: Some(&ws.bounds),
+        };
+        let qp_err = |e: crate::tools::static_opt::StaticOptError| fail(t, format!("optimisation: {e}"));
+        if ws.so.is_none() {
+            ws.so = Some(self.so.create_data(&frame).map_err(qp_err)?);
+        }
+        let d = ws.so.as_mut().expect("created above");
+        let status = self.so.solve_frame(d, &frame).map_err(qp_err)?;
+        let names = self.so.coordinates();
+        match status {
+            s if s.is_solved() => {
+                ws.controls[..nm].copy_from_slice(&d.activations);
+                ws.controls[nm..].copy_from_slice(&d.controls);
+                Ok(IntervalStatus::Solved)
+            }
+            FrameStatus::Infeasible { coordinate, residual } => {
+                let (_, ed) = &**d.elastic.as_ref().expect("the penalty form was solved");
+                ws.controls[..nm].copy_from_slice(&ed.activations);
+                ws.controls[nm..].copy_from_slice(&ed.controls[..self.plant.reserves.len()]);
+                eprintln!(
+                    "sinew cmc: t = {t:.4} s: desired accelerations infeasible; penalty form used \
+                     ('{}' lacks {residual:.3})",
+                    names[coordinate]
+                );
+                Ok(IntervalStatus::Penalty { coordinate, residual })
+            }
+            other => Err(fail(t, format!("optimisation failed ({other:?}), penalty form included"))),
+        }
+    }
+
+    /// Replace the optimal F/F0 in `ws.controls[..nm]` by the excitations reaching them.
+    fn excitations(&self, ws: &mut Workspace, t: f64, t1: f64, x: &[f64]) -> Result<(), CmcFailure> {
+        let m = self.plant.model;
+        let (nq, nm) = (m.nq(), m.nm());
+        for (i, mus) in m.muscles.muscles.iter().enumerate() {
+            let path = self.path(ws, i, t, t1);
+            let st = (x[2 * nq + i], x[2 * nq + nm + i]);
+            let target = ws.controls[i] * ws.f0[i];
+            let (u, _) = excitation_for_force(
+                mus,
+                &mut ws.ig_muscle,
+                st,
+                &path,
+                self.excitation_bounds[i],
+                ws.fbounds[i],
+                target,
+            )
+            .map_err(|e| fail(t, format!("muscle '{}': excitation solve: {e}", mus.name())))?;
+            ws.controls[i] = u;
+        }
+        Ok(())
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn report(
+        &self,
+        ws: &mut Workspace,
+        t: f64,
+        t1: f64,
+        x: &[f64],
+        status: IntervalStatus,
+        qp_seconds: f64,
+        start: Instant,
+        steps: usize,
+    ) -> IntervalReport {
+        let m = self.plant.model;
+        self.desired.eval(t1, &mut ws.qe, &mut ws.ve, &mut ws.ae);
+        let (mut rot, mut tra, mut worst) = (0.0f64, 0.0f64, 0);
+        for (j, mt) in m.motion_types.iter().enumerate() {
+            let e = (ws.qe[j] - x[j]).abs();
+            match mt {
+                MotionType::Rotational if e > rot => (rot, worst) = (e, j),
+                MotionType::Translational => tra = tra.max(e),
+                _ => {}
+            }
+        }
+        IntervalReport {
+            t0: t,
+            t1,
+            settling: false,
+            status,
+            worst_rotation_error: rot,
+            worst_translation_error: tra,
+            worst_coordinate: worst,
+            qp_seconds,
+            seconds: start.elapsed().as_secs_f64(),
+            steps,
+        }
+    }
+}
