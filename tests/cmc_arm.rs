@@ -33,18 +33,32 @@ fn arm(f0: f64) -> Model {
     let mut b = Skeleton::builder();
     b.gravity(Vector3::zeros());
     b.add_body(
-        Body::new("link", 2.0, Vector3::new(0.2, 0.0, 0.0), Matrix3::identity() * 0.02),
-        Joint::new("elbow_joint", "ground", JointKind::Pin { axis: Vector3::z() }, vec![
-            Coordinate::new("elbow"),
-        ]),
+        Body::new(
+            "link",
+            2.0,
+            Vector3::new(0.2, 0.0, 0.0),
+            Matrix3::identity() * 0.02,
+        ),
+        Joint::new(
+            "elbow_joint",
+            "ground",
+            JointKind::Pin { axis: Vector3::z() },
+            vec![Coordinate::new("elbow")],
+        ),
     );
     let skeleton = b.build().unwrap();
     let muscle = |name: &str| Muscle::new(MuscleParams::new(name, f0, 0.12, 0.12, 0.0)).unwrap();
     let path = |y: f64| {
         MusclePath::Points(PointPath {
             points: vec![
-                PathPoint::Fixed { body: 0, location: Vector3::new(0.04, y, 0.0) },
-                PathPoint::Fixed { body: 1, location: Vector3::new(0.04, 0.0, 0.0) },
+                PathPoint::Fixed {
+                    body: 0,
+                    location: Vector3::new(0.04, y, 0.0),
+                },
+                PathPoint::Fixed {
+                    body: 1,
+                    location: Vector3::new(0.04, 0.0, 0.0),
+                },
             ],
         })
     };
@@ -68,7 +82,9 @@ fn inputs(reserve: bool) -> CmcInputs {
         in_degrees: false,
         time: (0..n).map(|k| k as f64 * 1e-3).collect(),
         labels: vec!["elbow".into()],
-        values: (0..n).map(|k| vec![A * (W * k as f64 * 1e-3).sin()]).collect(),
+        values: (0..n)
+            .map(|k| vec![A * (W * k as f64 * 1e-3).sin()])
+            .collect(),
     };
     let actuators = if reserve {
         vec![ActuatorDef {
@@ -76,7 +92,9 @@ fn inputs(reserve: bool) -> CmcInputs {
             optimal_force: 1.0,
             min_control: f64::NEG_INFINITY,
             max_control: f64::INFINITY,
-            kind: ActuatorKind::Coordinate { coordinate: "elbow".into() },
+            kind: ActuatorKind::Coordinate {
+                coordinate: "elbow".into(),
+            },
         }]
     } else {
         vec![]
@@ -84,7 +102,13 @@ fn inputs(reserve: bool) -> CmcInputs {
     CmcInputs {
         desired,
         lowpass_cutoff: None,
-        tasks: vec![Task { name: "elbow".into(), coordinate: "elbow".into(), weight: 1.0, kp: 100.0, kv: 20.0 }],
+        tasks: vec![Task {
+            name: "elbow".into(),
+            coordinate: "elbow".into(),
+            weight: 1.0,
+            kp: 100.0,
+            kv: 20.0,
+        }],
         actuators,
         loads: None,
         control_bounds: vec![],
@@ -112,19 +136,32 @@ fn arm_tracks_a_sine_with_agonist_and_antagonist_phases() {
         let (ff, fe) = (r.forces[k][0], r.forces[k][1]);
         let moment = arms[0] * ff + arms[1] * fe;
         worst_moment = worst_moment.max((moment + r.forces[k][2] - INERTIA * qdd).abs());
-        assert!(r.forces[k][2].abs() < 0.01 * peak, "t = {t}: reserve {}", r.forces[k][2]);
+        assert!(
+            r.forces[k][2].abs() < 0.01 * peak,
+            "t = {t}: reserve {}",
+            r.forces[k][2]
+        );
         if k > 0 && qdd.abs() > 0.5 * A * W * W {
             checked += 1;
             let (flex, ext) = (r.controls[k][0], r.controls[k][1]);
             if qdd > 0.0 {
-                assert!(ff > fe && flex > ext, "t = {t}: flexor phase but F {ff} vs {fe}");
+                assert!(
+                    ff > fe && flex > ext,
+                    "t = {t}: flexor phase but F {ff} vs {fe}"
+                );
             } else {
-                assert!(fe > ff && ext > flex, "t = {t}: extensor phase but F {ff} vs {fe}");
+                assert!(
+                    fe > ff && ext > flex,
+                    "t = {t}: extensor phase but F {ff} vs {fe}"
+                );
             }
         }
     }
     assert!(checked > 40, "{checked} rows in strong phases");
-    assert!(worst_moment < 0.05 * peak, "net moment off I q̈ by {worst_moment} N·m (peak {peak})");
+    assert!(
+        worst_moment < 0.05 * peak,
+        "net moment off I q̈ by {worst_moment} N·m (peak {peak})"
+    );
 }
 
 #[test]
@@ -134,7 +171,11 @@ fn weak_muscles_use_the_penalty_form_and_the_run_continues() {
     let r = cmc.run(&mut |_| {}).unwrap();
     assert!(r.failure.is_none(), "{:?}", r.failure);
     assert!((r.time.last().unwrap() - 1.2).abs() < 1e-12);
-    let penalty = r.intervals.iter().filter(|i| matches!(i.status, IntervalStatus::Penalty { coordinate: 0, .. })).count();
+    let penalty = r
+        .intervals
+        .iter()
+        .filter(|i| matches!(i.status, IntervalStatus::Penalty { coordinate: 0, .. }))
+        .count();
     assert!(penalty > 10, "only {penalty} penalty intervals");
     assert!(r.summary().penalty_intervals.iter().all(|p| p.1 == "elbow"));
 }
@@ -164,14 +205,28 @@ fn missing_tasks_and_unknown_names_are_errors_naming_them() {
     let model = arm(300.0);
     let mut inp = inputs(true);
     inp.tasks.clear();
-    let e = Cmc::new(&model, inp, CmcSettings::default()).unwrap_err().to_string();
-    assert!(e.contains("'elbow'") && e.contains("no tracking task"), "{e}");
+    let e = Cmc::new(&model, inp, CmcSettings::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("'elbow'") && e.contains("no tracking task"),
+        "{e}"
+    );
     let mut inp = inputs(true);
-    inp.actuators[0].kind = ActuatorKind::Coordinate { coordinate: "wrist".into() };
-    let e = Cmc::new(&model, inp, CmcSettings::default()).unwrap_err().to_string();
-    assert!(e.contains("'elbow_reserve'") && e.contains("'wrist'"), "{e}");
+    inp.actuators[0].kind = ActuatorKind::Coordinate {
+        coordinate: "wrist".into(),
+    };
+    let e = Cmc::new(&model, inp, CmcSettings::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("'elbow_reserve'") && e.contains("'wrist'"),
+        "{e}"
+    );
     let mut inp = inputs(true);
     inp.time_range = (0.0, 5.0);
-    let e = Cmc::new(&model, inp, CmcSettings::default()).unwrap_err().to_string();
+    let e = Cmc::new(&model, inp, CmcSettings::default())
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("time range"), "{e}");
 }

@@ -6,9 +6,9 @@
 //! `solver.log` (Ipopt's own log). A failed or stopped solve still writes all of them from
 //! its best iterate.
 
+pub mod cmc;
 #[cfg(feature = "ipopt")]
 mod collocation;
-pub mod cmc;
 mod ilqr;
 pub mod inverse_dynamics;
 pub mod model_report;

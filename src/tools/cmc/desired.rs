@@ -78,7 +78,10 @@ impl Desired {
         let s = x - k as f64;
         let h = self.h;
         // Cubic Hermite basis on [0, 1].
-        let (h00, h10) = (2.0 * s.powi(3) - 3.0 * s * s + 1.0, s.powi(3) - 2.0 * s * s + s);
+        let (h00, h10) = (
+            2.0 * s.powi(3) - 3.0 * s * s + 1.0,
+            s.powi(3) - 2.0 * s * s + s,
+        );
         let (h01, h11) = (-2.0 * s.powi(3) + 3.0 * s * s, s.powi(3) - s * s);
         let (q0, q1) = (&self.kin.q[k], &self.kin.q[k + 1]);
         let (v0, v1) = (&self.kin.v[k], &self.kin.v[k + 1]);

@@ -166,7 +166,14 @@ impl Dopri5 {
         &self.settings
     }
 
-    fn stage(&mut self, s: usize, t: f64, h: f64, y: &[f64], f: &mut impl FnMut(f64, &[f64], &mut [f64]) -> RhsResult) -> Result<(), IntegratorError> {
+    fn stage(
+        &mut self,
+        s: usize,
+        t: f64,
+        h: f64,
+        y: &[f64],
+        f: &mut impl FnMut(f64, &[f64], &mut [f64]) -> RhsResult,
+    ) -> Result<(), IntegratorError> {
         let (done, rest) = self.k.split_at_mut(s);
         for (i, yn) in self.y_new.iter_mut().enumerate() {
             let mut acc = y[i];
@@ -181,7 +188,13 @@ impl Dopri5 {
 
     /// One attempted step; leaves the 5th-order solution in `y_new` and returns the scaled
     /// error norm (k[0] must hold f(t, y)).
-    fn attempt(&mut self, t: f64, h: f64, y: &[f64], f: &mut impl FnMut(f64, &[f64], &mut [f64]) -> RhsResult) -> Result<f64, IntegratorError> {
+    fn attempt(
+        &mut self,
+        t: f64,
+        h: f64,
+        y: &[f64],
+        f: &mut impl FnMut(f64, &[f64], &mut [f64]) -> RhsResult,
+    ) -> Result<f64, IntegratorError> {
         for s in 1..7 {
             self.stage(s, t, h, y, f)?;
         }
@@ -211,13 +224,20 @@ impl Dopri5 {
         if span <= 0.0 {
             return Ok(st);
         }
-        let mut h = if self.h_next > 0.0 { self.h_next } else { (span * 0.1).max(s.min_step) };
+        let mut h = if self.h_next > 0.0 {
+            self.h_next
+        } else {
+            (span * 0.1).max(s.min_step)
+        };
         f(t, y, &mut self.k[0]).map_err(|cause| IntegratorError::Rhs { t, cause })?;
         st.evaluations += 1;
         let mut rejected_last = false;
         while t < t1 {
             if st.accepted + st.rejected >= s.max_steps {
-                return Err(IntegratorError::MaxSteps { t, max_steps: s.max_steps });
+                return Err(IntegratorError::MaxSteps {
+                    t,
+                    max_steps: s.max_steps,
+                });
             }
             h = h.min(s.max_step).min(t1 - t);
             let last = t + h >= t1 - 1e-14 * t1.abs().max(1.0);
@@ -269,7 +289,11 @@ mod tests {
     fn oscillator_matches_closed_form_within_tolerance() {
         let w = 2.0 * std::f64::consts::PI;
         for tol in [1e-5, 1e-8] {
-            let set = IntegratorSettings { rtol: tol, atol: tol, ..Default::default() };
+            let set = IntegratorSettings {
+                rtol: tol,
+                atol: tol,
+                ..Default::default()
+            };
             let mut ig = Dopri5::new(2, set);
             let mut y = [1.0, 0.0];
             let mut f = |_t: f64, y: &[f64], dy: &mut [f64]| {
@@ -279,10 +303,14 @@ mod tests {
             };
             let mut total = IntegratorStats::default();
             for k in 0..100 {
-                let s = ig.integrate(&mut f, k as f64 * 0.02, (k + 1) as f64 * 0.02, &mut y).unwrap();
+                let s = ig
+                    .integrate(&mut f, k as f64 * 0.02, (k + 1) as f64 * 0.02, &mut y)
+                    .unwrap();
                 total.accepted += s.accepted;
             }
-            let err = (y[0] - (w * 2.0).cos()).abs().max((y[1] + w * (w * 2.0).sin()).abs() / w);
+            let err = (y[0] - (w * 2.0).cos())
+                .abs()
+                .max((y[1] + w * (w * 2.0).sin()).abs() / w);
             assert!(err < 50.0 * tol, "tol {tol}: error {err}");
             assert!(total.accepted >= 100, "at least one step per interval");
         }
@@ -300,15 +328,26 @@ mod tests {
         };
         ig.integrate(&mut f, 0.0, 1.0, &mut y).unwrap();
         // Quasi-steady solution y ≈ cos t + sin t / 1000.
-        assert!((y[0] - (1f64.cos() + 1f64.sin() / 1000.0)).abs() < 1e-4, "{}", y[0]);
+        assert!(
+            (y[0] - (1f64.cos() + 1f64.sin() / 1000.0)).abs() < 1e-4,
+            "{}",
+            y[0]
+        );
         let mut bad = |t: f64, _y: &[f64], dy: &mut [f64]| {
             dy[0] = 1.0;
-            if t > 0.5 { Err("muscle 'x' left its domain".to_string()) } else { Ok(()) }
+            if t > 0.5 {
+                Err("muscle 'x' left its domain".to_string())
+            } else {
+                Ok(())
+            }
         };
         let e = Dopri5::new(1, IntegratorSettings::default())
             .integrate(&mut bad, 0.0, 1.0, &mut [0.0])
             .unwrap_err();
-        assert!(matches!(e, IntegratorError::Rhs { t, .. } if t > 0.5), "{e}");
+        assert!(
+            matches!(e, IntegratorError::Rhs { t, .. } if t > 0.5),
+            "{e}"
+        );
         assert!(e.to_string().contains("muscle 'x'"));
         let mut nan = |_t: f64, _y: &[f64], dy: &mut [f64]| {
             dy[0] = f64::NAN;

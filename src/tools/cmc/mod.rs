@@ -4,11 +4,15 @@
 //!
 //! Every control interval `[t, t + Δt]` (`cmc_time_window`, default 0.01 s):
 //! 1. **Desired accelerations** per tracked coordinate (`CMC_Joint` task, gains kp, kv):
-//!    `q̈_des = q̈_exp(t+Δt) + kv (q̇_exp(t+Δt) − q̇(t)) + kp (q_exp(t+Δt) − q(t))`.
+//!    `q̈_des = q̈_exp(t+Δt) + kv (q̇_exp(t) − q̇(t)) + kp (q_exp(t) − q(t))`: feedback on the
+//!    error now, feed-forward at the interval end where the optimised forces are reached.
+//!    (Measured on the shared walk: taking q_exp, q̇_exp at t+Δt against the state at t, which
+//!    builds the motion over Δt into the "error", tracks 1.5× worse; see results/cmc.)
 //! 2. **Reachable forces**: each muscle's activation and fiber states are integrated over the
 //!    interval with the excitation at its lower and upper bound, the musculotendon length
 //!    moving from the simulated state to the desired kinematics ([`predictor`]); this gives
-//!    the force range `[F_min, F_max]` at `t + Δt`.
+//!    the force range `[F_min, F_max]` at `t + Δt` ([`predictor::ForceTarget::End`], OpenSim's
+//!    choice and the default) or of the interval's mean force (`Mean`, an option).
 //! 3. **Fast target** (OpenSim's `use_fast_optimization_target`), a QP solved by Clarabel
 //!    through [`crate::tools::static_opt`] (assembled once, data updated per interval):
 //!    `min Σᵢ (Fᵢ/F0ᵢ)² + Σᵣ cᵣ²` s.t. `R(q) F + Σᵣ B_r F°ᵣ cᵣ = τ_req`,
@@ -107,6 +111,8 @@ pub struct CmcSettings {
     pub integrator: integrator::IntegratorSettings,
     /// Weight of the penalty torques when the acceleration constraints are infeasible.
     pub penalty_weight: f64,
+    /// Whether the optimisation constrains the end-of-interval or the mean force.
+    pub force_target: predictor::ForceTarget,
 }
 
 impl Default for CmcSettings {
@@ -117,6 +123,7 @@ impl Default for CmcSettings {
             initial_activation: 0.05,
             integrator: integrator::IntegratorSettings::default(),
             penalty_weight: 1e4,
+            force_target: predictor::ForceTarget::End,
         }
     }
 }
@@ -126,12 +133,24 @@ impl CmcSettings {
     pub fn validate(&self) -> Result<(), CmcError> {
         let i = &self.integrator;
         let checks = [
-            ("time_window", self.time_window > 0.0 && self.time_window.is_finite()),
+            (
+                "time_window",
+                self.time_window > 0.0 && self.time_window.is_finite(),
+            ),
             ("settle", self.settle >= 0.0 && self.settle.is_finite()),
-            ("initial_activation", (0.0..=1.0).contains(&self.initial_activation)),
+            (
+                "initial_activation",
+                (0.0..=1.0).contains(&self.initial_activation),
+            ),
             ("integrator tolerances", i.rtol > 0.0 && i.atol > 0.0),
-            ("integrator step sizes", i.min_step > 0.0 && i.max_step >= i.min_step),
-            ("penalty_weight", self.penalty_weight > 0.0 && self.penalty_weight.is_finite()),
+            (
+                "integrator step sizes",
+                i.min_step > 0.0 && i.max_step >= i.min_step,
+            ),
+            (
+                "penalty_weight",
+                self.penalty_weight > 0.0 && self.penalty_weight.is_finite(),
+            ),
         ];
         match checks.iter().find(|(_, ok)| !ok) {
             Some((name, _)) => Err(CmcError::Invalid(format!("setting {name} is out of range"))),

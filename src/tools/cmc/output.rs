@@ -87,7 +87,11 @@ impl CmcResult {
             .iter()
             .enumerate()
             .map(|(j, c)| {
-                let s = if self.rotational[j] { 180.0 / std::f64::consts::PI } else { 1.0 };
+                let s = if self.rotational[j] {
+                    180.0 / std::f64::consts::PI
+                } else {
+                    1.0
+                };
                 let e = self.position_errors.iter().map(|r| r[j] * s);
                 TrackingStat {
                     coordinate: c.clone(),
@@ -109,7 +113,8 @@ impl CmcResult {
             .enumerate()
             .map(|(r, name)| {
                 let col = columns.get(r * nv..(r + 1) * nv).unwrap_or(&[]);
-                let j = (0..col.len()).fold(0, |b, j| if col[j].abs() > col[b].abs() { j } else { b });
+                let j =
+                    (0..col.len()).fold(0, |b, j| if col[j].abs() > col[b].abs() { j } else { b });
                 let f = self.forces.iter().map(|row| row[nm + r]);
                 ReserveStat {
                     reserve: name.clone(),
@@ -135,9 +140,10 @@ impl CmcResult {
                 .intervals
                 .iter()
                 .filter_map(|i| match i.status {
-                    IntervalStatus::Penalty { coordinate, residual } => {
-                        Some((i.t0, self.coordinates[coordinate].clone(), residual))
-                    }
+                    IntervalStatus::Penalty {
+                        coordinate,
+                        residual,
+                    } => Some((i.t0, self.coordinates[coordinate].clone(), residual)),
                     IntervalStatus::Solved => None,
                 })
                 .collect(),
@@ -150,7 +156,10 @@ impl CmcResult {
 
     /// Write every output file into `dir` (created if missing); returns the paths.
     pub fn write(&self, dir: &Path, name: &str) -> Result<Vec<PathBuf>, CmcError> {
-        let io = |p: &Path, source| CmcError::Io { path: p.display().to_string(), source };
+        let io = |p: &Path, source| CmcError::Io {
+            path: p.display().to_string(),
+            source,
+        };
         std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
         let nq = self.coordinates.len();
         let mut state_labels: Vec<String> = Vec::new();
@@ -165,22 +174,42 @@ impl CmcResult {
             .iter()
             .map(|x| {
                 (0..nq)
-                    .map(|j| if self.rotational[j] { x[j].to_degrees() } else { x[j] })
+                    .map(|j| {
+                        if self.rotational[j] {
+                            x[j].to_degrees()
+                        } else {
+                            x[j]
+                        }
+                    })
                     .collect()
             })
             .collect();
         let mut q_table = self.table("Coordinates", self.coordinates.clone(), deg);
         q_table.in_degrees = true;
         let files = [
-            ("states", self.table("States", state_labels, self.states.clone())),
-            ("controls", self.table("controls", self.actuator_labels(), self.controls.clone())),
+            (
+                "states",
+                self.table("States", state_labels, self.states.clone()),
+            ),
+            (
+                "controls",
+                self.table("controls", self.actuator_labels(), self.controls.clone()),
+            ),
             (
                 "Actuation_force",
-                self.table("ActuatorForces", self.actuator_labels(), self.forces.clone()),
+                self.table(
+                    "ActuatorForces",
+                    self.actuator_labels(),
+                    self.forces.clone(),
+                ),
             ),
             (
                 "pErr",
-                self.table("PositionErrors", self.coordinates.clone(), self.position_errors.clone()),
+                self.table(
+                    "PositionErrors",
+                    self.coordinates.clone(),
+                    self.position_errors.clone(),
+                ),
             ),
             ("Kinematics_q", q_table),
         ];

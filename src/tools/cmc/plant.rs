@@ -109,12 +109,24 @@ impl Actuator {
                 force_is_global,
             } => {
                 let pose = d.skeleton.body_pose(*body);
-                let p = if *point_is_global { *point } else { pose.apply(point) };
-                let dir = if *force_is_global { *direction } else { pose.r * direction };
+                let p = if *point_is_global {
+                    *point
+                } else {
+                    pose.apply(point)
+                };
+                let dir = if *force_is_global {
+                    *direction
+                } else {
+                    pose.r * direction
+                };
                 f_ext[*body] += wrench_at_point(&(dir * force), &p);
             }
             Actuator::Torque { a, b, axis, global } => {
-                let m = if *global { *axis } else { d.skeleton.body_pose(*a).r * axis } * force;
+                let m = if *global {
+                    *axis
+                } else {
+                    d.skeleton.body_pose(*a).r * axis
+                } * force;
                 let w = Vector6::new(m.x, m.y, m.z, 0.0, 0.0, 0.0);
                 f_ext[*a] += w;
                 f_ext[*b] -= w;
@@ -184,7 +196,8 @@ impl<'m> Plant<'m> {
     /// Musculotendon lengths, moment arms and lengthening speeds at `(q, v)` into `w`.
     pub fn muscle_geometry(&self, w: &mut PlantWork, q: &[f64], v: &[f64]) {
         let nq = self.model.nq();
-        self.model.moment_arms(&mut w.dd, q, &mut w.lengths, &mut w.r);
+        self.model
+            .moment_arms(&mut w.dd, q, &mut w.lengths, &mut w.r);
         for (i, s) in w.speeds.iter_mut().enumerate() {
             *s = -(0..nq).map(|j| w.r[i * nq + j] * v[j]).sum::<f64>();
         }
@@ -206,7 +219,9 @@ impl<'m> Plant<'m> {
             loads.data.interpolate(t, &mut w.row);
             let row = &w.row;
             let pick = |c: Option<[usize; 3]>| {
-                c.map_or(Vector3::zeros(), |c| Vector3::new(row[c[0]], row[c[1]], row[c[2]]))
+                c.map_or(Vector3::zeros(), |c| {
+                    Vector3::new(row[c[0]], row[c[1]], row[c[2]])
+                })
             };
             for (f, &b) in loads.forces.iter().zip(bodies) {
                 let mut wr = wrench_at_point(&pick(Some(f.force_columns)), &pick(f.point_columns));
@@ -242,9 +257,9 @@ impl<'m> Plant<'m> {
         };
         m.muscles.calc_explicit(&mut w.muscles, a, s, mt);
         m.muscles.calc_activation(&mut w.muscles, u, a);
-        if let Some(i) = (0..nm).find(|&i| {
-            !(w.muscles.tendon_force[i].is_finite() && w.muscles.fiber[i].is_finite())
-        }) {
+        if let Some(i) = (0..nm)
+            .find(|&i| !(w.muscles.tendon_force[i].is_finite() && w.muscles.fiber[i].is_finite()))
+        {
             return Err(format!(
                 "muscle '{}': tendon force not finite (a = {:.4}, fiber state = {:.4}, ℓMT = {:.4} m)",
                 m.muscles.muscles[i].name(),
@@ -288,7 +303,10 @@ impl<'m> Plant<'m> {
         w.d.f_ext.copy_from_slice(&w.f_ext);
         self.model.inverse_dynamics_with_loads(&mut w.d, q, v, vdot);
         w.tau.iter_mut().for_each(|x| *x = 0.0);
-        self.model.limits.iter().for_each(|l| l.apply(q, v, &mut w.tau));
+        self.model
+            .limits
+            .iter()
+            .for_each(|l| l.apply(q, v, &mut w.tau));
         w.d.tau.iter_mut().zip(&w.tau).for_each(|(t, x)| *t -= x);
     }
 
@@ -300,7 +318,8 @@ impl<'m> Plant<'m> {
         self.model.skeleton.forward_kinematics(&mut w.d.skeleton, q);
         let zeros = std::mem::take(&mut w.zeros);
         w.d.f_ext.iter_mut().for_each(|f| *f = Vector6::zeros());
-        self.model.inverse_dynamics_with_loads(&mut w.d, q, &zeros, &zeros);
+        self.model
+            .inverse_dynamics_with_loads(&mut w.d, q, &zeros, &zeros);
         w.base.copy_from_slice(&w.d.tau);
         for (r, (act, _)) in self.reserves.iter().enumerate() {
             let col = &mut out[r * nv..(r + 1) * nv];
@@ -313,7 +332,8 @@ impl<'m> Plant<'m> {
             let mut fe = std::mem::take(&mut w.d.f_ext);
             act.add_wrench(&w.d, 1.0, &mut fe);
             w.d.f_ext = fe;
-            self.model.inverse_dynamics_with_loads(&mut w.d, q, &zeros, &zeros);
+            self.model
+                .inverse_dynamics_with_loads(&mut w.d, q, &zeros, &zeros);
             for j in 0..nv {
                 col[j] = w.base[j] - w.d.tau[j];
             }

@@ -9,8 +9,7 @@ use super::{CmcError, CmcSettings};
 use crate::model::Model;
 use crate::tools::static_opt::reserves::ActuatorDef;
 use crate::tools::static_opt::{
-    Reserve, ReserveAction, SoMuscle, StaticOptSettings, StaticOptimization,
-    StaticOptimizationData,
+    Reserve, ReserveAction, SoMuscle, StaticOptSettings, StaticOptimization, StaticOptimizationData,
 };
 use crate::trajectory::external_loads::ExternalLoads;
 use crate::trajectory::Trajectory;
@@ -144,10 +143,16 @@ impl<'m> Cmc<'m> {
     pub fn new(model: &'m Model, inp: CmcInputs, settings: CmcSettings) -> Result<Self, CmcError> {
         settings.validate()?;
         if model.nq() != model.nv() {
-            return Err(invalid("models with ball/free joints (nq ≠ nv) are not supported".into()));
+            return Err(invalid(
+                "models with ball/free joints (nq ≠ nv) are not supported".into(),
+            ));
         }
-        let names: Vec<String> =
-            model.skeleton.coordinates().iter().map(|c| c.name.clone()).collect();
+        let names: Vec<String> = model
+            .skeleton
+            .coordinates()
+            .iter()
+            .map(|c| c.name.clone())
+            .collect();
         let (kp, kv) = gains(&names, &inp.tasks)?;
         let desired = Desired::new(model, &inp.desired, inp.lowpass_cutoff)?;
         let (d0, d1) = desired.range();
@@ -173,7 +178,10 @@ impl<'m> Cmc<'m> {
             } else if let Some(a) = actuators.iter_mut().find(|a| a.name == b.actuator) {
                 (a.min_control, a.max_control) = (b.min, b.max);
             } else {
-                eprintln!("sinew cmc: control constraint for '{}' ignored: no such actuator", b.actuator);
+                eprintln!(
+                    "sinew cmc: control constraint for '{}' ignored: no such actuator",
+                    b.actuator
+                );
             }
         }
         let reserves = actuators
@@ -188,7 +196,10 @@ impl<'m> Cmc<'m> {
                     .iter()
                     .map(|f| {
                         model.body_index(&f.body).ok_or_else(|| {
-                            invalid(format!("external force '{}': body '{}' is not in the model", f.name, f.body))
+                            invalid(format!(
+                                "external force '{}': body '{}' is not in the model",
+                                f.name, f.body
+                            ))
                         })
                     })
                     .collect::<Result<Vec<_>, _>>()?;
@@ -198,7 +209,11 @@ impl<'m> Cmc<'m> {
         };
         let so = qp(model, &names, &actuators, &reserves, &settings)?;
         Ok(Self {
-            plant: Plant { model, reserves, loads },
+            plant: Plant {
+                model,
+                reserves,
+                loads,
+            },
             desired,
             kp,
             kv,
@@ -295,13 +310,23 @@ impl<'m> Cmc<'m> {
     fn empty_result(&self) -> CmcResult {
         let m = self.plant.model;
         CmcResult {
-            coordinates: m.skeleton.coordinates().iter().map(|c| c.name.clone()).collect(),
+            coordinates: m
+                .skeleton
+                .coordinates()
+                .iter()
+                .map(|c| c.name.clone())
+                .collect(),
             rotational: m
                 .motion_types
                 .iter()
                 .map(|t| *t == crate::model::MotionType::Rotational)
                 .collect(),
-            muscles: m.muscles.muscles.iter().map(|x| x.name().to_string()).collect(),
+            muscles: m
+                .muscles
+                .muscles
+                .iter()
+                .map(|x| x.name().to_string())
+                .collect(),
             reserves: self.reserve_names.clone(),
             time: vec![],
             states: vec![],
@@ -322,12 +347,20 @@ impl<'m> Cmc<'m> {
         let nq = m.nq();
         if r.time.is_empty() {
             r.reserve_columns = vec![0.0; ws.cols.len()];
-            self.plant.reserve_columns(&mut ws.plant, &x[..nq], &mut r.reserve_columns);
+            self.plant
+                .reserve_columns(&mut ws.plant, &x[..nq], &mut r.reserve_columns);
         }
         self.desired.eval(t, &mut ws.qe, &mut ws.ve, &mut ws.ae);
         let err: Vec<f64> = (0..nq).map(|j| ws.qe[j] - x[j]).collect();
         let mut xdot = std::mem::take(&mut ws.xdot);
-        let ok = self.plant.rhs(&mut ws.plant, t, x, &ws.controls[..m.nm()], &ws.controls[m.nm()..], &mut xdot);
+        let ok = self.plant.rhs(
+            &mut ws.plant,
+            t,
+            x,
+            &ws.controls[..m.nm()],
+            &ws.controls[m.nm()..],
+            &mut xdot,
+        );
         ws.xdot = xdot;
         let mut forces: Vec<f64> = if ok.is_ok() {
             ws.plant.muscles.tendon_force.clone()
@@ -335,8 +368,15 @@ impl<'m> Cmc<'m> {
             vec![f64::NAN; m.nm()]
         };
         let nm = m.nm();
-        forces.extend(self.plant.reserves.iter().zip(&ws.controls[nm..]).map(|((_, f), c)| f * c));
-        self.plant.required_forces(&mut ws.plant, t, &ws.qe, &ws.ve, &ws.ae);
+        forces.extend(
+            self.plant
+                .reserves
+                .iter()
+                .zip(&ws.controls[nm..])
+                .map(|((_, f), c)| f * c),
+        );
+        self.plant
+            .required_forces(&mut ws.plant, t, &ws.qe, &ws.ve, &ws.ae);
         r.required.push(ws.plant.d.tau.clone());
         r.time.push(t);
         r.states.push(x.to_vec());
@@ -350,11 +390,20 @@ impl<'m> Cmc<'m> {
 fn gains(names: &[String], tasks: &[Task]) -> Result<(Vec<f64>, Vec<f64>), CmcError> {
     let (mut kp, mut kv) = (vec![f64::NAN; names.len()], vec![f64::NAN; names.len()]);
     for t in tasks {
-        let j = names.iter().position(|n| *n == t.coordinate).ok_or_else(|| {
-            invalid(format!("task '{}': coordinate '{}' is not in the model", t.name, t.coordinate))
-        })?;
+        let j = names
+            .iter()
+            .position(|n| *n == t.coordinate)
+            .ok_or_else(|| {
+                invalid(format!(
+                    "task '{}': coordinate '{}' is not in the model",
+                    t.name, t.coordinate
+                ))
+            })?;
         if !kp[j].is_nan() {
-            return Err(invalid(format!("coordinate '{}' has more than one task", t.coordinate)));
+            return Err(invalid(format!(
+                "coordinate '{}' has more than one task",
+                t.coordinate
+            )));
         }
         (kp[j], kv[j]) = (t.kp, t.kv);
     }
@@ -406,7 +455,12 @@ fn qp(
         elastic_weight: s.penalty_weight,
         ..StaticOptSettings::default()
     };
-    Ok(StaticOptimization::new(names.to_vec(), muscles, reserves, settings)?)
+    Ok(StaticOptimization::new(
+        names.to_vec(),
+        muscles,
+        reserves,
+        settings,
+    )?)
 }
 
 /// Per-run scratch (allocated once).
@@ -441,7 +495,7 @@ impl Cmc<'_> {
         Workspace {
             plant: self.plant.create_work(),
             ig: Dopri5::new(self.plant.nx(), self.settings.integrator),
-            ig_muscle: Dopri5::new(2, self.settings.integrator),
+            ig_muscle: Dopri5::new(3, self.settings.integrator),
             so: None,
             qe: vec![0.0; nv],
             ve: vec![0.0; nv],
@@ -454,7 +508,12 @@ impl Cmc<'_> {
             len1: vec![0.0; nm],
             spd1: vec![0.0; nm],
             cols: vec![0.0; nv * nr],
-            f0: m.muscles.muscles.iter().map(|x| x.params.max_isometric_force).collect(),
+            f0: m
+                .muscles
+                .muscles
+                .iter()
+                .map(|x| x.params.max_isometric_force)
+                .collect(),
             zeros: vec![0.0; nm],
             bounds: vec![(0.0, 1.0); nm],
             fbounds: vec![(0.0, 0.0); nm],

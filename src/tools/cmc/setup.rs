@@ -210,11 +210,17 @@ pub fn read_tasks(path: &Path) -> Result<Vec<Task>, CmcError> {
             continue;
         }
         let first = |tag: &str| -> Result<f64, CmcError> {
-            let t = child(n, tag).ok_or_else(|| err(path, format!("task '{name}': <{tag}> missing")))?;
+            let t = child(n, tag)
+                .ok_or_else(|| err(path, format!("task '{name}': <{tag}> missing")))?;
             t.split_whitespace()
                 .next()
                 .and_then(|w| w.parse().ok())
-                .ok_or_else(|| err(path, format!("task '{name}': <{tag}> '{t}' is not a number")))
+                .ok_or_else(|| {
+                    err(
+                        path,
+                        format!("task '{name}': <{tag}> '{t}' is not a number"),
+                    )
+                })
         };
         tasks.push(Task {
             coordinate: child(n, "coordinate").unwrap_or(&name).to_string(),
@@ -233,7 +239,10 @@ pub fn read_control_bounds(path: &Path) -> Result<Vec<ControlBound>, CmcError> {
     let doc =
         roxmltree::Document::parse(&text).map_err(|e| err(path, format!("malformed XML: {e}")))?;
     let mut out = Vec::new();
-    for n in doc.descendants().filter(|n| n.has_tag_name("ControlLinear")) {
+    for n in doc
+        .descendants()
+        .filter(|n| n.has_tag_name("ControlLinear"))
+    {
         let name = n.attribute("name").unwrap_or("");
         out.push(ControlBound {
             actuator: name.trim_end_matches(".excitation").to_string(),
@@ -263,7 +272,10 @@ mod tests {
         let s = CmcSetup::read(&dir.join("s.xml")).unwrap();
         assert_eq!(s.model_file, dir.join("../m.osim"));
         assert_eq!(s.force_set_files, [dir.join("a.xml"), dir.join("b.xml")]);
-        assert_eq!((s.initial_time, s.final_time, s.time_window), (0.6, 1.9, 0.005));
+        assert_eq!(
+            (s.initial_time, s.final_time, s.time_window),
+            (0.6, 1.9, 0.005)
+        );
         assert_eq!((s.lowpass_cutoff, s.constraints_file.clone()), (None, None));
         assert_eq!(s.integrator.rtol, 1e-5);
         let tasks = "<OpenSimDocument><CMC_TaskSet><objects><CMC_Joint name='knee'><on>true</on>\
@@ -273,8 +285,15 @@ mod tests {
         std::fs::write(dir.join("t.xml"), tasks).unwrap();
         let t = read_tasks(&dir.join("t.xml")).unwrap();
         assert_eq!(t.len(), 1);
-        assert_eq!((t[0].coordinate.as_str(), t[0].kp, t[0].kv, t[0].weight), ("knee_r", 100.0, 20.0, 2.0));
-        std::fs::write(dir.join("bad.xml"), tasks.replace("<kp> 100 </kp>", "<kp>x</kp>")).unwrap();
+        assert_eq!(
+            (t[0].coordinate.as_str(), t[0].kp, t[0].kv, t[0].weight),
+            ("knee_r", 100.0, 20.0, 2.0)
+        );
+        std::fs::write(
+            dir.join("bad.xml"),
+            tasks.replace("<kp> 100 </kp>", "<kp>x</kp>"),
+        )
+        .unwrap();
         let e = read_tasks(&dir.join("bad.xml")).unwrap_err().to_string();
         assert!(e.contains("task 'knee'") && e.contains("<kp>"), "{e}");
         let c = "<OpenSimDocument><ControlSet><objects><ControlLinear name='soleus_r.excitation'>\
@@ -282,7 +301,14 @@ mod tests {
             </objects></ControlSet></OpenSimDocument>";
         std::fs::write(dir.join("c.xml"), c).unwrap();
         let b = read_control_bounds(&dir.join("c.xml")).unwrap();
-        assert_eq!(b, [ControlBound { actuator: "soleus_r".into(), min: 0.02, max: 0.5 }]);
+        assert_eq!(
+            b,
+            [ControlBound {
+                actuator: "soleus_r".into(),
+                min: 0.02,
+                max: 0.5
+            }]
+        );
         std::fs::write(dir.join("s2.xml"), setup.replace("1.9", "0.1")).unwrap();
         let e = CmcSetup::read(&dir.join("s2.xml")).unwrap_err().to_string();
         assert!(e.contains("final_time"), "{e}");

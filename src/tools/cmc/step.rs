@@ -26,32 +26,13 @@ impl Cmc<'_> {
         if let Some(k) = x.iter().position(|v| !v.is_finite()) {
             return Err(fail(t, format!("state {k} is not finite")));
         }
-        let mode: u8 = std::env::var("SINEW_CMC_MODE").ok().and_then(|v| v.parse().ok()).unwrap_or(0);
-        let dt = t1 - t;
-        let mut pq = x[..nq].to_vec();
-        let mut pv = x[nq..2 * nq].to_vec();
-        if mode == 1 {
-            self.desired.eval(t, &mut ws.qe, &mut ws.ve, &mut ws.ae);
-        } else {
-            self.desired.eval(t1, &mut ws.qe, &mut ws.ve, &mut ws.ae);
-        }
-        if mode == 2 {
-            let (u, c) = ws.controls.split_at(nm);
-            let mut xd = std::mem::take(&mut ws.xdot);
-            if self.plant.rhs(&mut ws.plant, t, x, u, c, &mut xd).is_ok() {
-                for j in 0..nq {
-                    pq[j] += pv[j] * dt + 0.5 * xd[nq + j] * dt * dt;
-                    pv[j] += xd[nq + j] * dt;
-                }
-            }
-            ws.xdot = xd;
-        }
+        // Feedback on the error now, feed-forward of the acceleration at the interval end,
+        // where the optimised forces are reached.
+        self.desired.eval(t, &mut ws.qe, &mut ws.ve, &mut ws.ae);
         for j in 0..nq {
-            ws.qdd[j] = self.kv[j] * (ws.ve[j] - pv[j]) + self.kp[j] * (ws.qe[j] - pq[j]);
+            ws.qdd[j] = self.kv[j] * (ws.ve[j] - x[nq + j]) + self.kp[j] * (ws.qe[j] - x[j]);
         }
-        if mode == 1 {
-            self.desired.eval(t1, &mut ws.qe, &mut ws.ve, &mut ws.ae);
-        }
+        self.desired.eval(t1, &mut ws.qe, &mut ws.ve, &mut ws.ae);
         for j in 0..nq {
             ws.qdd[j] += ws.ae[j];
         }
@@ -88,19 +69,26 @@ impl Cmc<'_> {
     }
 
     /// `[F_min, F_max]` at t1 per muscle from the excitation bounds.
-    fn force_ranges(&self, ws: &mut Workspace, t: f64, t1: f64, x: &[f64]) -> Result<(), CmcFailure> {
+    fn force_ranges(
+        &self,
+        ws: &mut Workspace,
+        t: f64,
+        t1: f64,
+        x: &[f64],
+    ) -> Result<(), CmcFailure> {
         let m = self.plant.model;
         let (nq, nm) = (m.nq(), m.nm());
-        let mut y = [0.0; 2];
+        let mut y = [0.0; 3];
+        let ft = self.settings.force_target;
         for (i, mus) in m.muscles.muscles.iter().enumerate() {
             let path = self.path(ws, i, t, t1);
             let st = (x[2 * nq + i], x[2 * nq + nm + i]);
             let (lo, hi) = self.excitation_bounds[i];
             let mut f = [0.0; 2];
             for (fk, u) in f.iter_mut().zip([lo, hi]) {
-                *fk = predict_force(mus, &mut ws.ig_muscle, st, u, &path, &mut y).map_err(|e| {
-                    fail(t, format!("muscle '{}': force prediction: {e}", mus.name()))
-                })?;
+                *fk = predict_force(mus, &mut ws.ig_muscle, st, u, &path, ft, &mut y).map_err(
+                    |e| fail(t, format!("muscle '{}': force prediction: {e}", mus.name())),
+                )?;
             }
             let [fmin, fmax] = f;
             ws.fbounds[i] = (fmin.min(fmax), fmax.max(fmin));
@@ -131,7 +119,8 @@ impl Cmc<'_> {
             reserve_columns: Some(&ws.cols),
             muscle_bounds: Some(&ws.bounds),
         };
-        let qp_err = |e: crate::tools::static_opt::StaticOptError| fail(t, format!("optimisation: {e}"));
+        let qp_err =
+            |e: crate::tools::static_opt::StaticOptError| fail(t, format!("optimisation: {e}"));
         if ws.so.is_none() {
             ws.so = Some(self.so.create_data(&frame).map_err(qp_err)?);
         }
@@ -144,7 +133,10 @@ impl Cmc<'_> {
                 ws.controls[nm..].copy_from_slice(&d.controls);
                 Ok(IntervalStatus::Solved)
             }
-            FrameStatus::Infeasible { coordinate, residual } => {
+            FrameStatus::Infeasible {
+                coordinate,
+                residual,
+            } => {
                 let (_, ed) = &**d.elastic.as_ref().expect("the penalty form was solved");
                 ws.controls[..nm].copy_from_slice(&ed.activations);
                 ws.controls[nm..].copy_from_slice(&ed.controls[..self.plant.reserves.len()]);
@@ -153,14 +145,26 @@ impl Cmc<'_> {
                      ('{}' lacks {residual:.3})",
                     names[coordinate]
                 );
-                Ok(IntervalStatus::Penalty { coordinate, residual })
+                Ok(IntervalStatus::Penalty {
+                    coordinate,
+                    residual,
+                })
             }
-            other => Err(fail(t, format!("optimisation failed ({other:?}), penalty form included"))),
+            other => Err(fail(
+                t,
+                format!("optimisation failed ({other:?}), penalty form included"),
+            )),
         }
     }
 
     /// Replace the optimal F/F0 in `ws.controls[..nm]` by the excitations reaching them.
-    fn excitations(&self, ws: &mut Workspace, t: f64, t1: f64, x: &[f64]) -> Result<(), CmcFailure> {
+    fn excitations(
+        &self,
+        ws: &mut Workspace,
+        t: f64,
+        t1: f64,
+        x: &[f64],
+    ) -> Result<(), CmcFailure> {
         let m = self.plant.model;
         let (nq, nm) = (m.nq(), m.nm());
         for (i, mus) in m.muscles.muscles.iter().enumerate() {
@@ -172,6 +176,7 @@ impl Cmc<'_> {
                 &mut ws.ig_muscle,
                 st,
                 &path,
+                self.settings.force_target,
                 self.excitation_bounds[i],
                 ws.fbounds[i],
                 target,

@@ -67,7 +67,9 @@ pub fn load(s: &CmcSetup) -> Result<(crate::model::Model, CmcInputs), CmcError> 
 pub fn progress_line(r: &IntervalReport, coordinates: &[String]) -> String {
     let status = match r.status {
         IntervalStatus::Solved => "ok".to_string(),
-        IntervalStatus::Penalty { coordinate, .. } => format!("penalty({})", coordinates[coordinate]),
+        IntervalStatus::Penalty { coordinate, .. } => {
+            format!("penalty({})", coordinates[coordinate])
+        }
     };
     format!(
         "t = {:.4} s{} {status:>8}  worst |err| {:.4}° ({}) {:.3} mm  qp {:.2} ms  interval {:.2} ms  {} steps",
@@ -96,7 +98,12 @@ pub fn run_setup(setup: &Path, out_dir: Option<&Path>, verbose: bool) -> Result<
     let (model, inputs) = load(&s)?;
     let cmc = Cmc::new(&model, inputs, settings_of(&s))?;
     let setup_seconds = t0.elapsed().as_secs_f64();
-    let names: Vec<String> = model.skeleton.coordinates().iter().map(|c| c.name.clone()).collect();
+    let names: Vec<String> = model
+        .skeleton
+        .coordinates()
+        .iter()
+        .map(|c| c.name.clone())
+        .collect();
     let mut progress = |r: &IntervalReport| {
         if verbose {
             eprintln!("{}", progress_line(r, &names));
@@ -105,5 +112,10 @@ pub fn run_setup(setup: &Path, out_dir: Option<&Path>, verbose: bool) -> Result<
     let result = cmc.run(&mut progress)?;
     let dir = out_dir.map_or_else(|| s.results_directory.clone(), Path::to_path_buf);
     let files = result.write(&dir, &s.name)?;
-    Ok(CmcRun { setup: s, result, files, setup_seconds })
+    Ok(CmcRun {
+        setup: s,
+        result,
+        files,
+        setup_seconds,
+    })
 }
