@@ -201,9 +201,9 @@ impl Dopri5 {
         // Stage 7 was evaluated at the 5th-order solution (A[6] = b), held in y_new.
         let (rtol, atol) = (self.settings.rtol, self.settings.atol);
         let mut sum = 0.0;
-        for i in 0..y.len() {
+        for (i, (yi, yn)) in y.iter().zip(&self.y_new).enumerate() {
             let e: f64 = h * (0..7).map(|s| E[s] * self.k[s][i]).sum::<f64>();
-            let sc = atol + rtol * y[i].abs().max(self.y_new[i].abs());
+            let sc = atol + rtol * yi.abs().max(yn.abs());
             sum += (e / sc).powi(2);
         }
         Ok((sum / y.len().max(1) as f64).sqrt())

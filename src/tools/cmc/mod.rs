@@ -53,6 +53,7 @@ pub mod setup;
 mod step;
 #[cfg(feature = "osim")]
 pub mod tool;
+mod work;
 
 pub use run::{Cmc, CmcFailure, CmcInputs, CmcResult, IntervalReport, IntervalStatus};
 

@@ -334,8 +334,8 @@ impl<'m> Plant<'m> {
             w.d.f_ext = fe;
             self.model
                 .inverse_dynamics_with_loads(&mut w.d, q, &zeros, &zeros);
-            for j in 0..nv {
-                col[j] = w.base[j] - w.d.tau[j];
+            for ((c, b), t) in col.iter_mut().zip(&w.base).zip(&w.d.tau) {
+                *c = b - t;
             }
         }
         w.zeros = zeros;

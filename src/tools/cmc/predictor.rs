@@ -120,6 +120,7 @@ pub fn predict_force(
 
 /// Excitation in `[u.0, u.1]` whose predicted force is `target` (N), given the forces
 /// `f_bounds` already predicted at the two ends; returns `(u, iterations)`.
+#[allow(clippy::too_many_arguments)]
 pub fn excitation_for_force(
     m: &Muscle,
     ig: &mut Dopri5,

@@ -2,7 +2,8 @@
 //! simulation (steps 1–5 of the module docs).
 
 use super::predictor::{excitation_for_force, predict_force, LengthPath};
-use super::run::{Cmc, CmcFailure, IntervalReport, IntervalStatus, Workspace};
+use super::run::{Cmc, CmcFailure, IntervalReport, IntervalStatus};
+use super::work::Workspace;
 use crate::model::MotionType;
 use crate::tools::static_opt::{Frame, FrameStatus};
 use std::time::Instant;
