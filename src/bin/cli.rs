@@ -119,6 +119,7 @@ fn version() -> String {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Check { file, set } if is_walking(&file) => check_walking(&file, &set),
         Command::Check { file, set } => match sinew::spec::load_with(&file, &set) {
             Ok((p, _)) => {
                 println!("{}: ok ({})", file.display(), p.name);
@@ -358,11 +359,7 @@ fn default_run_dir(name: &str) -> PathBuf {
 }
 
 fn solve(file: &Path, out: Option<PathBuf>, set: &[Override]) -> ExitCode {
-    let source = std::fs::read_to_string(file).unwrap_or_default();
-    if matches!(
-        sinew::spec::study_kind(&source).as_deref(),
-        Some("track" | "predict")
-    ) {
+    if is_walking(file) {
         return solve_walking(file, out, set);
     }
     let (problem, text) = match sinew::spec::load_with(file, set) {
@@ -450,6 +447,37 @@ fn finish(
 
 #[cfg(not(feature = "ipopt"))]
 fn solve_walking(_file: &Path, _out: Option<PathBuf>, _set: &[Override]) -> ExitCode {
+    fail(
+        2,
+        &"walking studies (track/predict) need Ipopt; this sinew was built without it",
+    )
+}
+
+/// Whether `file` is a walking problem (`[study] kind = "track" | "predict"`).
+fn is_walking(file: &Path) -> bool {
+    let source = std::fs::read_to_string(file).unwrap_or_default();
+    matches!(
+        sinew::spec::study_kind(&source).as_deref(),
+        Some("track" | "predict")
+    )
+}
+
+#[cfg(feature = "ipopt")]
+fn check_walking(file: &Path, set: &[Override]) -> ExitCode {
+    let r = sinew::spec::load_walking_with(file, set)
+        .map_err(sinew::Error::from)
+        .and_then(|(spec, _)| sinew::tools::walking_study::check(file, &spec).map(|()| spec));
+    match r {
+        Ok(spec) => {
+            println!("{}: ok ({})", file.display(), spec.name);
+            ExitCode::SUCCESS
+        }
+        Err(e) => fail(2, &e),
+    }
+}
+
+#[cfg(not(feature = "ipopt"))]
+fn check_walking(_file: &Path, _set: &[Override]) -> ExitCode {
     fail(
         2,
         &"walking studies (track/predict) need Ipopt; this sinew was built without it",

@@ -185,6 +185,19 @@ fn phase(
     Ok((phase, tables))
 }
 
+/// Everything short of solving: load the model, resolve every name and transcribe.
+pub fn check(file: &Path, spec: &WalkingFile) -> Result<(), Error> {
+    let model = Arc::new(load_model(file, spec)?);
+    let (phase, _) = phase(file, spec, model)?;
+    let settings = CollocationSettings {
+        scheme: spec.problem.transcription,
+        mesh: MeshSpec::Uniform(spec.problem.intervals),
+        ..CollocationSettings::default()
+    };
+    Collocation::new(Ocp::new(phase), settings)?;
+    Ok(())
+}
+
 /// Solve a walking file and write the run directory (`problem.toml` is written by the
 /// caller's generic path: here `source_text`).
 pub fn run(

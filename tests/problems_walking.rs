@@ -1,0 +1,122 @@
+//! The walking problem files in `problems/` (subfolders) through the command line: each is
+//! checked, and solved on a coarse mesh with a few iterations so the whole pipeline runs
+//! (model file → phase → collocation → Ipopt → run directory with solution, GRF, summary,
+//! plots). Convergence of the same problems is tested in tests/gait2d.rs (builder API).
+#![cfg(feature = "ipopt")]
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn sinew(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_sinew"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("run sinew")
+}
+
+fn run_coarse(file: &str, extra: &[&str]) {
+    let out = std::env::temp_dir().join(format!(
+        "sinew-walking-{}-{}",
+        file.replace('/', "_"),
+        std::process::id()
+    ));
+    let out_s = out.display().to_string();
+    let mut args = vec![
+        "solve",
+        file,
+        "--out",
+        &out_s,
+        "--set",
+        "problem.intervals=4",
+        "--set",
+        "solver.ipopt.max_iter=2",
+    ];
+    args.extend_from_slice(extra);
+    let o = sinew(&args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    // Two iterations do not converge: exit 3 with every result file written.
+    assert_eq!(o.status.code(), Some(3), "{file}: {err}");
+    for f in [
+        "problem.toml",
+        "solution.sto",
+        "grf.sto",
+        "summary.json",
+        "solver.log",
+        "iterations.csv",
+    ] {
+        assert!(out.join(f).is_file(), "{file}: {f} missing\n{err}");
+    }
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(summary.contains("\"effort\""), "{summary}");
+    std::fs::remove_dir_all(out).ok();
+}
+
+#[test]
+fn native_gait_prediction_file_runs() {
+    let o = sinew(&["check", "problems/gait2d/predict.toml"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    run_coarse("problems/gait2d/predict.toml", &[]);
+}
+
+#[test]
+fn moco_example_files_run() {
+    if common::shared::shared("opensim/example2DWalking").is_none() {
+        return;
+    }
+    run_coarse("problems/moco2d/track.toml", &[]);
+    let guess = root().join("results/gait2d/sinew/tracking_solution.sto");
+    assert!(guess.is_file(), "{} missing", guess.display());
+    run_coarse("problems/moco2d/predict.toml", &[]);
+}
+
+#[test]
+fn walking_file_errors_name_the_item() {
+    let dir = std::env::temp_dir().join(format!("sinew-walking-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let src = std::fs::read_to_string(root().join("problems/gait2d/predict.toml")).unwrap();
+    let model = root().join("problems/gait2d/gait2d.model.toml");
+    let src = src.replace(
+        "file = \"gait2d.model.toml\"",
+        &format!("file = {:?}", model.display().to_string()),
+    );
+    let cases = [
+        (
+            "coordinate = \"pelvis_tilt\"",
+            "coordinate = \"pelvis_tlit\"",
+            "no coordinate 'pelvis_tlit'",
+        ),
+        ("exponent = 3", "exponent = 4", "exponent must be 2 or 3"),
+        ("speed = 1.2 ", "sped = 1.2 ", "unknown key 'sped'"),
+        (
+            "right_foot = [\"heel_r\"",
+            "right_foot = [\"hel_r\"",
+            "no contact sphere named 'hel_r'",
+        ),
+    ];
+    for (from, to, want) in cases {
+        assert!(src.contains(from), "{from}");
+        let f = dir.join("bad.toml");
+        std::fs::write(&f, src.replacen(from, to, 1)).unwrap();
+        let o = sinew(&[
+            "solve",
+            f.to_str().unwrap(),
+            "--out",
+            dir.join("run").to_str().unwrap(),
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{to}: {err}");
+        assert!(err.contains(want), "{to}: wanted '{want}' in: {err}");
+        assert!(
+            !dir.join("run/solution.sto").exists(),
+            "{to}: nothing is solved"
+        );
+    }
+    std::fs::remove_dir_all(Path::new(&dir)).ok();
+}
