@@ -5,7 +5,8 @@ MocoCasADiSolver at Moco's defaults except for the settings issue 6 names (mesh 
 tolerances 1e-4, max 1000 iterations). See benches/peers/MOCO_GAIT2D.md for what each goal computes.
 
 Never import casadi in this process (the opensim wheel bundles its own CasADi).
-Prints one JSON object per solved problem on stdout; OpenSim's own log goes to stderr/opensim.log.
+Prints one JSON object per solved problem on stdout, as a line starting with '{"problem"'. OpenSim's
+and Ipopt's logs also go to stdout, so extract the JSON with `grep '^{"problem"'`.
 
 Usage (from the repository root):
   python3 benches/peers/moco_gait2d.py --problem both --intervals 50 --out /tmp/moco50
@@ -77,10 +78,13 @@ def symmetry_goal(model):
             pairs.append((s, m))
         elif not s.endswith("pelvis_tx/value"):
             pairs.append((s, s))
-    for mus in model.getMuscles():
-        s = mus.getAbsolutePathString() + "/activation"
-        m = mirror(s)
-        pairs.append((s, m if m is not None else s))
+    # Muscle activations, found by state name: Model.getMuscles() is empty for this model's
+    # DeGrooteFregly2016Muscles in the 4.6 Python bindings.
+    for i in range(names.getSize()):
+        s = names.get(i)
+        if s.endswith("/activation"):
+            m = mirror(s)
+            pairs.append((s, m if m is not None else s))
     for a, b in pairs:
         goal.addStatePair(osim.MocoPeriodicityGoalPair(a, b))
     goal.addControlPair(osim.MocoPeriodicityGoalPair("/lumbarAct"))
@@ -263,6 +267,13 @@ def main():
     a = ap.parse_args()
     MAX_ITER[0] = a.max_iterations
     os.makedirs(a.out, exist_ok=True)
+    if a.guess:
+        a.guess = os.path.abspath(a.guess)
+    # Moco writes side files into the working directory (MocoTrack's processed reference
+    # `gaitTracking_tracked_states.sto`, CasADi's `delete_this_to_stop_optimization_*.txt`):
+    # keep them with the results instead of the repository.
+    os.chdir(a.out)
+    a.out = "."
     guess = a.guess
     if a.problem in ("tracking", "both"):
         tracked = run("tracking", a.intervals, a.out, None)
