@@ -355,7 +355,9 @@ mod tests {
         assert!(e < 1e-7, "entry {k}: {e}");
         // Restricting to some block pairs computes exactly those entries.
         let mut hb = vec![f64::NAN; 144];
-        ws.weighted_hessian_blocks(&Test, &zt, (&a, &b), true, Some(&[(0, 2)]), &mut hb);
+        // Entry (0, 11) lies in block pair (0, 11 / HESS_CHUNK).
+        let last = 11 / HESS_CHUNK;
+        ws.weighted_hessian_blocks(&Test, &zt, (&a, &b), true, Some(&[(0, last)]), &mut hb);
         assert_eq!(hb[11], h[11]);
         assert!(hb[0].is_nan());
     }
