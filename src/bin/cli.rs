@@ -358,6 +358,22 @@ fn default_run_dir(name: &str) -> PathBuf {
     PathBuf::from("runs").join(format!("{name}-{}", stamp.trim_end_matches('Z')))
 }
 
+/// Announce a solve and install the Ctrl-C handler that stops it cleanly.
+fn start(file: &Path, name: &str, out: &Path) -> StopFlag {
+    let stop = StopFlag::new();
+    let handler_flag = stop.clone();
+    let _ = ctrlc::set_handler(move || {
+        eprintln!("\nsinew: stopping after this iteration (Ctrl-C); results will be written");
+        handler_flag.raise();
+    });
+    eprintln!(
+        "sinew: solving {} ({name}) -> {}",
+        file.display(),
+        out.display()
+    );
+    stop
+}
+
 fn solve(file: &Path, out: Option<PathBuf>, set: &[Override]) -> ExitCode {
     if is_walking(file) {
         return solve_walking(file, out, set);
@@ -367,18 +383,7 @@ fn solve(file: &Path, out: Option<PathBuf>, set: &[Override]) -> ExitCode {
         Err(e) => return fail(2, &e),
     };
     let out = out.unwrap_or_else(|| default_run_dir(&problem.name));
-    let stop = StopFlag::new();
-    let handler_flag = stop.clone();
-    let _ = ctrlc::set_handler(move || {
-        eprintln!("\nsinew: stopping after this iteration (Ctrl-C); results will be written");
-        handler_flag.raise();
-    });
-    eprintln!(
-        "sinew: solving {} ({}) -> {}",
-        file.display(),
-        problem.name,
-        out.display()
-    );
+    let stop = start(file, &problem.name, &out);
     let mut progress = ProgressLine::new(std::io::stderr());
     let r = sinew::tools::run(&problem, &text, &out, &mut progress, stop);
     finish(r, &out, file, set, &text)
@@ -391,18 +396,7 @@ fn solve_walking(file: &Path, out: Option<PathBuf>, set: &[Override]) -> ExitCod
         Err(e) => return fail(2, &e),
     };
     let out = out.unwrap_or_else(|| default_run_dir(&spec.name));
-    let stop = StopFlag::new();
-    let handler_flag = stop.clone();
-    let _ = ctrlc::set_handler(move || {
-        eprintln!("\nsinew: stopping after this iteration (Ctrl-C); results will be written");
-        handler_flag.raise();
-    });
-    eprintln!(
-        "sinew: solving {} ({}) -> {}",
-        file.display(),
-        spec.name,
-        out.display()
-    );
+    let stop = start(file, &spec.name, &out);
     let mut progress = ProgressLine::new(std::io::stderr());
     let r = sinew::tools::walking_study::run(file, &spec, &text, &out, &mut progress, stop);
     finish(r, &out, file, set, &text)

@@ -109,6 +109,12 @@ impl RunModel {
     /// model of a problem file that parses.
     fn find(dir: &Path, problem: &str, doc: &toml::Table) -> Self {
         if let Some(path) = find_model_path(dir, problem, doc) {
+            if path.extension().is_some_and(|e| e == "toml") {
+                return match crate::model::file::load(&path) {
+                    Ok(m) => RunModel::Osim(Box::new(m)),
+                    Err(e) => RunModel::Unknown(e.to_string()),
+                };
+            }
             #[cfg(feature = "osim")]
             return match crate::model::import::osim::load_osim(&path) {
                 Ok(m) => RunModel::Osim(Box::new(m)),
@@ -194,7 +200,9 @@ pub fn find_model_path(dir: &Path, problem: &str, doc: &toml::Table) -> Option<P
 
 fn model_string(v: &toml::Value) -> Option<String> {
     match v {
-        toml::Value::String(s) if s.ends_with(".osim") || s.ends_with(".osim.xml") => {
+        toml::Value::String(s)
+            if s.ends_with(".osim") || s.ends_with(".osim.xml") || s.ends_with(".model.toml") =>
+        {
             Some(s.clone())
         }
         toml::Value::Table(t) => t.values().find_map(model_string),

@@ -84,16 +84,6 @@ pub(super) fn solve<D: Dynamics, C: Residual, CT: Residual>(
     summary["study"] = "collocation".into();
     summary["transcription"] = serde_json::to_value(p.transcription).unwrap_or_default();
     summary["versions"] = versions();
-    let s = &out.nlp;
-    let outcome = RunOutcome {
-        converged: s.converged(),
-        status: s.status.to_string(),
-        message: s.message.clone(),
-        objective: s.objective,
-        violation: s.constraint_violation,
-        iterations: s.iterations,
-        total_s: s.timing.total,
-        evaluation_s: s.timing.evaluation,
-    };
+    let outcome = RunOutcome::from_nlp(&out.nlp);
     Ok((outcome, traj, summary))
 }

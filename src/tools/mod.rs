@@ -49,6 +49,22 @@ pub struct RunOutcome {
     pub evaluation_s: f64,
 }
 
+impl RunOutcome {
+    /// The outcome of an NLP solve.
+    pub fn from_nlp(s: &crate::nlp::NlpSolution) -> Self {
+        Self {
+            converged: s.converged(),
+            status: s.status.to_string(),
+            message: s.message.clone(),
+            objective: s.objective,
+            violation: s.constraint_violation,
+            iterations: s.iterations,
+            total_s: s.timing.total,
+            evaluation_s: s.timing.evaluation,
+        }
+    }
+}
+
 /// Solve `problem` as its `[study]` says and write everything into `out_dir` (created if
 /// missing). `source_text` is copied verbatim as `problem.toml` (pass the resolved document of
 /// [`crate::spec::load_with`] so the run can be repeated from that file alone).

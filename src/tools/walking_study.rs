@@ -8,7 +8,7 @@ use crate::backends::ipopt::IpoptSolver;
 use crate::dynamics::musculoskeletal::MuscleDriven;
 use crate::model::{Model, MotionType};
 use crate::nlp::Nlp;
-use crate::observe::{Observe, StopFlag};
+use crate::observe::{History, Observe, StopFlag};
 use crate::ocp::{Bounds, Constraint, Exponent, Goal, NoTerms, Ocp};
 use crate::spec::walking::{GoalSpec, TimeSpec, Unit, WalkingFile, WalkingKind};
 use crate::spec::SpecError;
@@ -99,12 +99,15 @@ fn options(file: &Path, spec: &WalkingFile, model: &Model) -> Result<WalkingOpti
     Ok(opts)
 }
 
+/// Tracked tables by output name (`reference`, `grf_reference`).
+type Tables = Vec<(&'static str, Trajectory)>;
+
 /// The phase and (for tracking) the reference tables.
 fn phase(
     file: &Path,
     spec: &WalkingFile,
     model: Arc<Model>,
-) -> Result<(WalkingPhase, Vec<(&'static str, Trajectory)>), Error> {
+) -> Result<(WalkingPhase, Tables), Error> {
     let feet = Feet {
         right: spec.walking.right_foot.clone(),
         left: spec.walking.left_foot.clone(),
@@ -237,10 +240,14 @@ pub fn run(
     }
     let mut ipopt = spec.solver.ipopt.clone();
     ipopt.log_file = Some(out_dir.join("solver.log"));
+    let mut history = History::new(observer);
     let sol = IpoptSolver::new(ipopt)
         .with_stop_flag(stop)
-        .solve(&mut nlp, observer)?;
-    write_outputs(&mut nlp, sol, spec, out_dir)
+        .solve(&mut nlp, &mut history);
+    let written = write_file(&out_dir.join("iterations.csv"), history.to_csv().as_bytes());
+    let outcome = write_outputs(&mut nlp, sol?, spec, out_dir);
+    written?;
+    outcome
 }
 
 /// Middle of the final-time range (or the fixed final time).
@@ -277,15 +284,5 @@ fn write_outputs(
     summary["versions"] = versions();
     let text = serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n";
     write_file(&out_dir.join("summary.json"), text.as_bytes())?;
-    let s = &out.nlp;
-    Ok(RunOutcome {
-        converged: s.converged(),
-        status: s.status.to_string(),
-        message: s.message.clone(),
-        objective: s.objective,
-        violation: s.constraint_violation,
-        iterations: s.iterations,
-        total_s: s.timing.total,
-        evaluation_s: s.timing.evaluation,
-    })
+    Ok(RunOutcome::from_nlp(&out.nlp))
 }

@@ -266,8 +266,7 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         } else {
             (sigma * dur * q, 0.0)
         };
-        for k in 0..d.ng {
-            let sc = scale[k];
+        for (k, &sc) in scale[..d.ng].iter().enumerate() {
             (t.wa[d.m_con + k], t.wb[d.m_con + k]) = (ga * sc, gb * sc);
         }
         self.gather(x, j, &mut t.zeta);

@@ -5,8 +5,11 @@ use std::any::{Any, TypeId};
 use std::cell::RefCell;
 use std::sync::atomic::{AtomicU64, Ordering};
 
+/// One workspace: owner id, its type, the boxed workspace.
+type Slot = (u64, TypeId, Box<dyn Any>);
+
 thread_local! {
-    static SLOTS: RefCell<Vec<(u64, TypeId, Box<dyn Any>)>> = const { RefCell::new(Vec::new()) };
+    static SLOTS: RefCell<Vec<Slot>> = const { RefCell::new(Vec::new()) };
 }
 
 static NEXT_ID: AtomicU64 = AtomicU64::new(1);
