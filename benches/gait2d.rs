@@ -4,7 +4,9 @@
 //!
 //! `cargo bench --bench gait2d -- [--intervals N] [--out DIR] [--problem tracking|both]`
 //! (default 50 intervals, `results/gait2d/sinew`). Needs `../shared`. The Moco side:
-//! `benches/peers/moco_gait2d.py`.
+//! `benches/peers/moco_gait2d.py`. `-- --scaling` instead times one full derivative
+//! evaluation (f, ∇f, g, Jacobian, Hessian) of the tracking NLP at 25, 50, 100, 200 intervals
+//! and prints the fitted exponent of time vs intervals.
 
 use sinew::backends::ipopt::{IpoptSettings, IpoptSolver, OptionValue};
 use sinew::model::import::osim::load_osim;
@@ -93,6 +95,9 @@ fn main() {
     let out = arg("--out").map_or(root.join("results/gait2d/sinew"), PathBuf::from);
     std::fs::create_dir_all(&out).expect("out dir");
     let both = arg("--problem").is_none_or(|p| p == "both");
+    if std::env::args().any(|a| a == "--scaling") {
+        return scaling(&dir);
+    }
     let model = Arc::new(load_osim(dir.join("2D_gait.osim")).expect("model"));
     let opts = WalkingOptions::gait2d();
     let inputs = TrackingInputs {
@@ -119,4 +124,56 @@ fn main() {
     let mut pred = Collocation::new(Ocp::new(phase), settings).expect("transcribe");
     pred.set_guess_trajectory(&guess).expect("guess");
     solve("prediction", &mut pred, &out, n);
+}
+
+/// One evaluation of every NLP callback at the guess, per mesh size; fitted exponent.
+fn scaling(dir: &Path) {
+    let model = Arc::new(load_osim(dir.join("2D_gait.osim")).expect("model"));
+    let inputs = TrackingInputs {
+        coordinates: storage::read(&dir.join("referenceCoordinates.sto")).expect("coords"),
+        cutoff: 6.0,
+        state_weight: 1.0,
+        grf: Some((
+            storage::read(&dir.join("referenceGRF.sto")).expect("grf"),
+            1.0,
+        )),
+    };
+    let mut pts = Vec::new();
+    for n in [25usize, 50, 100, 200] {
+        let dynamics = walking::dynamics(model.clone(), &Feet::gait2d()).expect("dynamics");
+        let (phase, reference) =
+            walking::tracking_phase(dynamics, &inputs, &WalkingOptions::gait2d()).expect("phase");
+        let settings = CollocationSettings::new(Scheme::HermiteSimpson, n);
+        let mut nlp = Collocation::new(Ocp::new(phase), settings).expect("transcribe");
+        nlp.set_guess_trajectory(&reference).expect("guess");
+        let mut x = vec![0.0; nlp.num_variables()];
+        nlp.initial_guess(&mut x);
+        let (nv, nc) = (nlp.num_variables(), nlp.num_constraints());
+        let (mut g, mut grad) = (vec![0.0; nc], vec![0.0; nv]);
+        let mut jv = vec![0.0; nlp.jacobian_structure().nnz()];
+        let mut hv = vec![0.0; nlp.hessian_structure().nnz()];
+        let lam = vec![0.1; nc];
+        let t = std::time::Instant::now();
+        nlp.objective(&x).expect("f");
+        nlp.gradient(&x, &mut grad).expect("grad");
+        nlp.constraints(&x, &mut g).expect("g");
+        nlp.jacobian_values(&x, &mut jv).expect("J");
+        let t_first = t.elapsed().as_secs_f64();
+        nlp.hessian_values(&x, 1.0, &lam, &mut hv).expect("H");
+        let total = t.elapsed().as_secs_f64();
+        println!(
+            "{}",
+            serde_json::json!({"intervals": n, "variables": nv, "first_order_s": t_first,
+                "hessian_s": total - t_first, "evaluation_s": total})
+        );
+        pts.push(((n as f64).ln(), total.ln()));
+    }
+    let k = pts.len() as f64;
+    let (mx, my) = (
+        pts.iter().map(|p| p.0).sum::<f64>() / k,
+        pts.iter().map(|p| p.1).sum::<f64>() / k,
+    );
+    let slope = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>()
+        / pts.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>();
+    println!("{}", serde_json::json!({"fitted_exponent": slope}));
 }
