@@ -29,6 +29,7 @@
 //! ```
 
 mod cost;
+pub(crate) mod diagnostics;
 mod models;
 pub mod overrides;
 pub mod walking;
@@ -38,6 +39,7 @@ pub use models::{AcrobotParams, Arm2Params, MuscleArmParams};
 pub use overrides::{load_with, parse_with, Override};
 
 use crate::dynamics::{Dynamics, Pendulum};
+use diagnostics::line_col;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -278,16 +280,9 @@ fn parse_as<T: serde::de::DeserializeOwned>(text: &str, path: &Path) -> Result<T
 /// Rewrite serde's "unknown field `x`, expected one of `a`, `b`" as "unknown key 'x' in
 /// [table] (did you mean 'a'?)"; other messages pass through.
 fn explain(message: &str, text: &str, line: usize) -> String {
-    let Some(rest) = message.strip_prefix("unknown field `") else {
+    if !message.starts_with("unknown field `") {
         return message.to_string();
-    };
-    let key = rest.split('`').next().unwrap_or("");
-    let expected: Vec<&str> = rest
-        .split('`')
-        .skip(2)
-        .step_by(2)
-        .filter(|s| !s.is_empty())
-        .collect();
+    }
     let table = text
         .lines()
         .take(line)
@@ -300,18 +295,7 @@ fn explain(message: &str, text: &str, line: usize) -> String {
         .map_or("the top level".to_string(), |h| {
             format!("[{}]", h.trim_start_matches('['))
         });
-    let best = expected
-        .iter()
-        .map(|e| (strsim::jaro_winkler(key, e), *e))
-        .filter(|(score, _)| *score > 0.8)
-        .max_by(|a, b| a.0.total_cmp(&b.0));
-    match best {
-        Some((_, e)) => format!("unknown key '{key}' in {table} (did you mean '{e}'?)"),
-        None => format!(
-            "unknown key '{key}' in {table} (expected one of: {})",
-            expected.join(", ")
-        ),
-    }
+    diagnostics::unknown_key(message, &table).unwrap_or_else(|| message.to_string())
 }
 
 /// Dotted key (`table.key`) whose value spans 1-based `line`: the nearest `key =` at or
@@ -329,13 +313,6 @@ fn key_at(text: &str, line: usize) -> Option<String> {
         (l.starts_with('[') && !l.starts_with("[[")).then(|| l.trim_matches(['[', ']']).trim())
     });
     Some(table.map_or(key.clone(), |t| format!("{t}.{key}")))
-}
-
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, col)
 }
 
 impl ProblemFile {

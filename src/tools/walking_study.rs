@@ -188,15 +188,19 @@ fn phase(
     Ok((phase, tables))
 }
 
+fn settings(spec: &WalkingFile) -> CollocationSettings {
+    CollocationSettings {
+        scheme: spec.problem.transcription,
+        mesh: MeshSpec::Uniform(spec.problem.intervals),
+        ..CollocationSettings::default()
+    }
+}
+
 /// Everything short of solving: load the model, resolve every name and transcribe.
 pub fn check(file: &Path, spec: &WalkingFile) -> Result<(), Error> {
     let model = Arc::new(load_model(file, spec)?);
     let (phase, _) = phase(file, spec, model)?;
-    let settings = CollocationSettings {
-        scheme: spec.problem.transcription,
-        mesh: MeshSpec::Uniform(spec.problem.intervals),
-        ..CollocationSettings::default()
-    };
+    let settings = settings(spec);
     Collocation::new(Ocp::new(phase), settings)?;
     Ok(())
 }
@@ -215,11 +219,7 @@ pub fn run(
     write_file(&out_dir.join("problem.toml"), source_text.as_bytes())?;
     let model = Arc::new(load_model(file, spec)?);
     let (phase, tables) = phase(file, spec, model)?;
-    let settings = CollocationSettings {
-        scheme: spec.problem.transcription,
-        mesh: MeshSpec::Uniform(spec.problem.intervals),
-        ..CollocationSettings::default()
-    };
+    let settings = settings(spec);
     let mut nlp = Collocation::new(Ocp::new(phase), settings)?;
     if let Some(g) = &spec.guess.file {
         let t = read_table(file, g, "guess.file")?;

@@ -103,6 +103,7 @@ pub use schema::ModelFile;
 pub use write::{to_toml, write};
 
 use crate::model::Model;
+use crate::spec::diagnostics::line_col;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
@@ -186,13 +187,6 @@ impl Ctx<'_> {
     }
 }
 
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, col)
-}
-
 /// The `[table]` / `[[array]] 'name'` an offset lies in, for messages.
 fn table_at(text: &str, offset: usize) -> String {
     let before = &text[..offset.min(text.len())];
@@ -227,26 +221,6 @@ fn table_at(text: &str, offset: usize) -> String {
 /// [table] (did you mean 'a'?)"; other messages pass through, prefixed by the table.
 fn explain(message: &str, text: &str, offset: usize) -> String {
     let table = table_at(text, offset);
-    let Some(rest) = message.strip_prefix("unknown field `") else {
-        return format!("in {table}: {}", message.trim());
-    };
-    let key = rest.split('`').next().unwrap_or("");
-    let expected: Vec<&str> = rest
-        .split('`')
-        .skip(2)
-        .step_by(2)
-        .filter(|s| !s.is_empty())
-        .collect();
-    let best = expected
-        .iter()
-        .map(|e| (strsim::jaro_winkler(key, e), *e))
-        .filter(|(score, _)| *score > 0.8)
-        .max_by(|a, b| a.0.total_cmp(&b.0));
-    match best {
-        Some((_, e)) => format!("unknown key '{key}' in {table} (did you mean '{e}'?)"),
-        None => format!(
-            "unknown key '{key}' in {table} (expected one of: {})",
-            expected.join(", ")
-        ),
-    }
+    crate::spec::diagnostics::unknown_key(message, &table)
+        .unwrap_or_else(|| format!("in {table}: {}", message.trim()))
 }
