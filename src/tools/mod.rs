@@ -15,6 +15,7 @@ pub mod inverse_dynamics;
 pub mod model_report;
 pub mod static_opt;
 pub mod walking;
+pub mod walking_guess;
 #[cfg(feature = "ipopt")]
 pub mod walking_study;
 

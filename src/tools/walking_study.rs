@@ -13,6 +13,7 @@ use crate::ocp::{Bounds, Constraint, Exponent, Goal, NoTerms, Ocp};
 use crate::spec::walking::{GoalSpec, TimeSpec, Unit, WalkingFile, WalkingKind};
 use crate::spec::SpecError;
 use crate::tools::walking::{self, Feet, WalkingOptions, WalkingPhase};
+use crate::tools::walking_guess::walking_guess;
 use crate::trajectory::{storage, Trajectory};
 use crate::transcription::{Collocation, CollocationSettings, MeshSpec};
 use crate::Error;
@@ -226,8 +227,10 @@ pub fn run(
         nlp.set_guess_trajectory(&t)?;
     } else if let Some((_, r)) = tables.iter().find(|t| t.0 == "reference") {
         nlp.set_guess_trajectory(r)?;
-    } else if let (Some(v), Some(t)) = (spec.problem.speed, final_time_guess(spec)) {
-        let ramp = walking::walking_guess(nlp.dynamics(), &spec.walking.forward, v, t);
+    } else if let (Some(_), Some(t)) = (spec.problem.speed, final_time_guess(spec)) {
+        let nq = nlp.dynamics().model().nq();
+        let base: Vec<f64> = nlp.phase().states[..nq].iter().map(|s| s.guess()).collect();
+        let ramp = walking_guess(nlp.dynamics(), &base, &spec.walking.forward, t);
         if let Some(r) = ramp {
             nlp.set_guess_trajectory(&r)?;
         }

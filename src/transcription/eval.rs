@@ -59,6 +59,7 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             dims: self.dims,
             refs: &self.refs[j * self.n_ref..(j + 1) * self.n_ref],
             outputs,
+            residual: true,
         }
     }
 
@@ -275,9 +276,17 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         let m = d.m_con + d.ng;
         let n = nzeta + usize::from(free);
         let (z, wa, wb) = (&t.zeta[..n], &t.wa[..m], &t.wb[..m]);
-        let blocks = Some(&self.pattern.blocks[..]);
         let h = &mut t.hess[..n * n];
-        t.ad.weighted_hessian_blocks(&f, z, (wa, wb), free, blocks, h);
+        let full = Some(&self.pattern.blocks[..]);
+        t.ad.weighted_hessian_blocks(&f, z, (wa, wb), free, full, h);
+        if !self.pattern.light.is_empty() {
+            let light = PointFn {
+                residual: false,
+                ..f
+            };
+            let blocks = Some(&self.pattern.light[..]);
+            t.ad.weighted_hessian_blocks(&light, z, (wa, wb), free, blocks, h);
+        }
         n
     }
 

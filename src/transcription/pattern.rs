@@ -33,8 +33,12 @@ pub struct PointPattern {
     /// Inputs `b` coupled to the duration in the Hessian (free time only).
     pub time: Vec<usize>,
     /// Pairs `(I, J)`, `I ≤ J`, of [`crate::ad::HESS_CHUNK`]-wide input blocks (duration last
-    /// when free) holding an entry of `hess` or `time`: the only Hessian passes evaluated.
+    /// when free) holding an entry of `hess` or `time` and of the residual's Hessian: the
+    /// Hessian passes that evaluate the whole point function.
     pub blocks: Vec<(usize, usize)>,
+    /// The other pairs holding an entry: their passes skip the dynamics residual (the
+    /// expensive part of a muscle-driven point), whose Hessian is zero there.
+    pub light: Vec<(usize, usize)>,
 }
 
 impl PointPattern {
@@ -48,14 +52,17 @@ impl PointPattern {
         } else {
             Vec::new()
         };
-        Self::with_blocks(vec![true; m_con * nzeta], hess, time, nzeta)
+        Self::with_blocks(vec![true; m_con * nzeta], hess, time, nzeta, None)
     }
 
+    /// `residual = (mask, nt)`: `mask[a * nt + b]` tells whether the residual's Hessian has
+    /// entry `(a, b)` (`None`: assume everywhere).
     fn with_blocks(
         jac: Vec<bool>,
         hess: Vec<(usize, usize)>,
         time: Vec<usize>,
         nzeta: usize,
+        residual: Option<(&[bool], usize)>,
     ) -> Self {
         let h = crate::ad::HESS_CHUNK;
         let mut blocks: Vec<(usize, usize)> = hess
@@ -65,11 +72,19 @@ impl PointPattern {
             .collect();
         blocks.sort_unstable();
         blocks.dedup();
+        let needs_residual = |&(bi, bj): &(usize, usize)| match residual {
+            None => true,
+            Some((mask, nt)) => (bi * h..((bi + 1) * h).min(nt)).any(|a| {
+                (bj * h..((bj + 1) * h).min(nt)).any(|b| mask[a * nt + b] || mask[b * nt + a])
+            }),
+        };
+        let (blocks, light) = blocks.into_iter().partition(needs_residual);
         Self {
             jac,
             hess,
             time,
             blocks,
+            light,
         }
     }
 }
@@ -98,6 +113,8 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         }
         let nt = nzeta + usize::from(free);
         let (mut jmask, mut hmask) = (vec![false; d.m_con * nzeta], vec![false; nt * nt]);
+        let mut rmask = vec![false; nt * nt];
+        let nr = self.phase.residual_names.len();
         let mut ws = std::mem::take(&mut self.ws);
         let mut rng = Lcg(0x5eed);
         let last = l.n_points - 1;
@@ -125,6 +142,18 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             for (k, v) in ws.hess[..nt * nt].iter().enumerate() {
                 hmask[k] |= *v != 0.0;
             }
+            // The residual rows alone (their weights do not depend on the duration).
+            for k in 0..m {
+                let residual = (d.nx..d.nx + nr).contains(&k);
+                ws.wa[k] = if residual { 0.5 + rng.next() } else { 0.0 };
+                ws.wb[k] = 0.0;
+            }
+            let (wa, wb) = (&ws.wa[..m], &ws.wb[..m]);
+            ws.ad
+                .weighted_hessian(&f, z, wa, wb, free, &mut ws.hess[..nt * nt]);
+            for (k, v) in ws.hess[..nt * nt].iter().enumerate() {
+                rmask[k] |= *v != 0.0;
+            }
         }
         self.ws = ws;
         let hess = (0..nzeta)
@@ -136,7 +165,7 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         } else {
             Vec::new()
         };
-        PointPattern::with_blocks(jmask, hess, time, nzeta)
+        PointPattern::with_blocks(jmask, hess, time, nzeta, Some((&rmask, nt)))
     }
 
     /// A probe value for column `col` (local input `a`): inside finite interior bounds, or

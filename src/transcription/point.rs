@@ -70,6 +70,9 @@ pub struct PointFn<'a, D, U> {
     pub refs: &'a [f64],
     /// Outputs wanted.
     pub outputs: Outputs,
+    /// Whether to evaluate the dynamics residual (zeros otherwise: for Hessian passes over
+    /// inputs where its second derivatives vanish).
+    pub residual: bool,
 }
 
 impl<D: PhaseDynamics, U: PhaseTerms> PointFn<'_, D, U> {
@@ -132,7 +135,11 @@ impl<D: PhaseDynamics, U: PhaseTerms> VectorFunction for PointFn<'_, D, U> {
         self.dynamics.xdot(x, u, p, f);
         let nr = self.phase.residual_names.len();
         let (r, rest) = rest.split_at_mut(nr);
-        self.dynamics.residual(x, f, u, p, r);
+        if self.residual {
+            self.dynamics.residual(x, f, u, p, r);
+        } else {
+            r.iter_mut().for_each(|v| *v = T::zero());
+        }
         let (c, g) = rest.split_at_mut(m_con - nx - nr);
         self.terms.path(x, u, p, c);
         if self.outputs == Outputs::All {
