@@ -114,6 +114,38 @@ pub struct CmcSettings {
     pub penalty_weight: f64,
     /// Whether the optimisation constrains the end-of-interval or the mean force.
     pub force_target: predictor::ForceTarget,
+    /// Configuration and time at which the optimisation evaluates the dynamics.
+    pub dynamics_at: DynamicsAt,
+    /// How reserve controls vary inside an interval.
+    pub reserve_controls: ReserveControls,
+}
+
+/// Reserve (coordinate/point/torque actuator) controls inside a control interval. Muscle
+/// excitations are always held (OpenSim's CMC steps them: its root solve assumes it).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ReserveControls {
+    /// Linear from the previous interval's value to the new one, as OpenSim's
+    /// `ControlLinear` nodes at the interval ends: like the muscle forces, which rise from
+    /// their previous values to the optimised ones.
+    #[default]
+    Linear,
+    /// Held at the new value over the interval.
+    Constant,
+}
+
+/// Where the per-interval optimisation evaluates the equations of motion (mass matrix,
+/// velocity and gravity terms, external loads, moment arms).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DynamicsAt {
+    /// At `t + Δt` in the predicted configuration `q_exp(t+Δt) + (q − q_exp)(t)`,
+    /// `q̇_exp(t+Δt) + (q̇ − q̇_exp)(t)`: where the optimised forces are reached (OpenSim's
+    /// CMC, `CMC::computeControls` optimises at the actuator subsystem's end state).
+    #[default]
+    IntervalEnd,
+    /// At `t` in the simulated state.
+    IntervalStart,
 }
 
 impl Default for CmcSettings {
@@ -125,6 +157,8 @@ impl Default for CmcSettings {
             integrator: integrator::IntegratorSettings::default(),
             penalty_weight: 1e4,
             force_target: predictor::ForceTarget::End,
+            dynamics_at: DynamicsAt::IntervalEnd,
+            reserve_controls: ReserveControls::Linear,
         }
     }
 }

@@ -2,6 +2,7 @@
 //! simulation (steps 1–5 of the module docs).
 
 use super::predictor::{excitation_for_force, predict_force, LengthPath};
+use super::{DynamicsAt, ReserveControls};
 use super::run::{Cmc, CmcFailure, IntervalReport, IntervalStatus};
 use super::work::Workspace;
 use crate::model::MotionType;
@@ -32,35 +33,63 @@ impl Cmc<'_> {
         self.desired.eval(t, &mut ws.qe, &mut ws.ve, &mut ws.ae);
         for j in 0..nq {
             ws.qdd[j] = self.kv[j] * (ws.ve[j] - x[nq + j]) + self.kp[j] * (ws.qe[j] - x[j]);
+            // The errors now, carried to the interval end (OpenSim's "corrections").
+            ws.qh[j] = x[j] - ws.qe[j];
+            ws.vh[j] = x[nq + j] - ws.ve[j];
         }
         self.desired.eval(t1, &mut ws.qe, &mut ws.ve, &mut ws.ae);
         for j in 0..nq {
             ws.qdd[j] += ws.ae[j];
+            ws.qh[j] += ws.qe[j];
+            ws.vh[j] += ws.ve[j];
         }
         let (q, v) = (&x[..nq], &x[nq..2 * nq]);
-        self.plant.required_forces(&mut ws.plant, t, q, v, &ws.qdd);
+        // The configuration the QP sees: the predicted one at t1 (OpenSim) or the state now.
+        let (tq, qq, vq) = match self.settings.dynamics_at {
+            DynamicsAt::IntervalEnd => (t1, &ws.qh[..], &ws.vh[..]),
+            DynamicsAt::IntervalStart => (t, q, v),
+        };
+        self.plant.required_forces(&mut ws.plant, tq, qq, vq, &ws.qdd);
         ws.tau.copy_from_slice(&ws.plant.d.tau);
-        // Lengths at the interval end along the desired kinematics, then at the state (the
-        // moment arms of the QP are those at the state).
-        self.plant.muscle_geometry(&mut ws.plant, &ws.qe, &ws.ve);
+        // Lengths at the interval end along the corrected desired kinematics, then at the
+        // state now; the QP's moment arms are those of `qq`.
+        self.plant.muscle_geometry(&mut ws.plant, &ws.qh, &ws.vh);
         ws.len1.copy_from_slice(&ws.plant.lengths);
         ws.spd1.copy_from_slice(&ws.plant.speeds);
+        if self.settings.dynamics_at == DynamicsAt::IntervalEnd {
+            ws.r.copy_from_slice(&ws.plant.r);
+        }
         self.plant.muscle_geometry(&mut ws.plant, q, v);
         ws.len0.copy_from_slice(&ws.plant.lengths);
         ws.spd0.copy_from_slice(&ws.plant.speeds);
-        ws.r.copy_from_slice(&ws.plant.r);
-        self.plant.reserve_columns(&mut ws.plant, q, &mut ws.cols);
+        if self.settings.dynamics_at == DynamicsAt::IntervalStart {
+            ws.r.copy_from_slice(&ws.plant.r);
+        }
+        self.plant.reserve_columns(&mut ws.plant, qq, &mut ws.cols);
         self.force_ranges(ws, t, t1, x)?;
         let qp_start = Instant::now();
         let status = self.solve_qp(ws, t)?;
         let qp_seconds = qp_start.elapsed().as_secs_f64();
         self.excitations(ws, t, t1, x)?;
         let (u, c) = ws.controls.split_at(nm);
-        let plant = &self.plant;
-        let pw = &mut ws.plant;
-        let mut f = |tt: f64, y: &[f64], dy: &mut [f64]| plant.rhs(pw, tt, y, u, c, dy);
+        if !ws.have_prev || self.settings.reserve_controls == ReserveControls::Constant {
+            ws.c_prev.copy_from_slice(c);
+        }
+        let (plant, pw, cp, cn) = (&self.plant, &mut ws.plant, &ws.c_prev, &mut ws.c_now);
+        // Reserve controls linear from the previous interval's value to the new one
+        // (OpenSim's ControlLinear nodes at the interval ends) or held.
+        let mut f = |tt: f64, y: &[f64], dy: &mut [f64]| {
+            let s = ((tt - t) / (t1 - t)).clamp(0.0, 1.0);
+            cn.iter_mut()
+                .zip(cp.iter().zip(c))
+                .for_each(|(o, (a, b))| *o = a + s * (b - a));
+            plant.rhs(pw, tt, y, u, cn, dy)
+        };
         let x0 = x.to_vec();
-        match ws.ig.integrate(&mut f, t, t1, x) {
+        let res = ws.ig.integrate(&mut f, t, t1, x);
+        ws.c_prev.copy_from_slice(c);
+        ws.have_prev = true;
+        match res {
             Ok(stats) => Ok(self.report(ws, t, t1, x, status, qp_seconds, start, stats.accepted)),
             Err(e) => {
                 x.copy_from_slice(&x0);

@@ -103,6 +103,8 @@ pub(super) struct Workspace {
     pub(super) ve: Vec<f64>,
     pub(super) ae: Vec<f64>,
     pub(super) qdd: Vec<f64>,
+    pub(super) qh: Vec<f64>,
+    pub(super) vh: Vec<f64>,
     pub(super) tau: Vec<f64>,
     pub(super) r: Vec<f64>,
     pub(super) len0: Vec<f64>,
@@ -115,6 +117,9 @@ pub(super) struct Workspace {
     pub(super) bounds: Vec<(f64, f64)>,
     pub(super) fbounds: Vec<(f64, f64)>,
     pub(super) controls: Vec<f64>,
+    pub(super) c_prev: Vec<f64>,
+    pub(super) c_now: Vec<f64>,
+    pub(super) have_prev: bool,
     pub(super) xdot: Vec<f64>,
 }
 
@@ -131,6 +136,8 @@ impl Cmc<'_> {
             ve: vec![0.0; nv],
             ae: vec![0.0; nv],
             qdd: vec![0.0; nv],
+            qh: vec![0.0; nv],
+            vh: vec![0.0; nv],
             tau: vec![0.0; nv],
             r: vec![0.0; nv * nm],
             len0: vec![0.0; nm],
@@ -148,6 +155,9 @@ impl Cmc<'_> {
             bounds: vec![(0.0, 1.0); nm],
             fbounds: vec![(0.0, 0.0); nm],
             controls: vec![0.0; nm + nr],
+            c_prev: vec![0.0; nr],
+            c_now: vec![0.0; nr],
+            have_prev: false,
             xdot: vec![0.0; self.plant.nx()],
         }
     }
