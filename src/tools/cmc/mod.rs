@@ -118,6 +118,21 @@ pub struct CmcSettings {
     pub dynamics_at: DynamicsAt,
     /// How reserve controls vary inside an interval.
     pub reserve_controls: ReserveControls,
+    /// How muscle forces are weighted in the optimisation's cost.
+    pub muscle_weights: MuscleWeights,
+}
+
+/// The cost of the fast target is `Σᵢ (Fᵢ/F̂ᵢ)² + Σᵣ cᵣ²`; this chooses `F̂ᵢ`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MuscleWeights {
+    /// The active fiber force along the tendon at full activation, rigid tendon, at the
+    /// interval end's ℓMT and vMT, `F0 f_L f_V cos α` (OpenSim's `ActuatorForceTargetFast`
+    /// with its inextensible-tendon active fiber force).
+    #[default]
+    ActiveForce,
+    /// The maximum isometric force F0 (stress-like, static optimisation's).
+    MaxIsometricForce,
 }
 
 /// Reserve (coordinate/point/torque actuator) controls inside a control interval. Muscle
@@ -159,6 +174,7 @@ impl Default for CmcSettings {
             force_target: predictor::ForceTarget::End,
             dynamics_at: DynamicsAt::IntervalEnd,
             reserve_controls: ReserveControls::Linear,
+            muscle_weights: MuscleWeights::ActiveForce,
         }
     }
 }

@@ -2,7 +2,7 @@
 //! simulation (steps 1–5 of the module docs).
 
 use super::predictor::{excitation_for_force, predict_force, LengthPath};
-use super::{DynamicsAt, ReserveControls};
+use super::{DynamicsAt, MuscleWeights, ReserveControls};
 use super::run::{Cmc, CmcFailure, IntervalReport, IntervalStatus};
 use super::work::Workspace;
 use crate::model::MotionType;
@@ -66,6 +66,7 @@ impl Cmc<'_> {
             ws.r.copy_from_slice(&ws.plant.r);
         }
         self.plant.reserve_columns(&mut ws.plant, qq, &mut ws.cols);
+        self.muscle_scales(ws);
         self.force_ranges(ws, t, t1, x)?;
         let qp_start = Instant::now();
         let status = self.solve_qp(ws, t)?;
@@ -95,6 +96,29 @@ impl Cmc<'_> {
                 x.copy_from_slice(&x0);
                 Err(fail(t, format!("forward integration failed: {e}")))
             }
+        }
+    }
+
+    /// The force scale `F̂ᵢ` of each muscle's QP variable `Fᵢ/F̂ᵢ` (whose square is its
+    /// cost): F0, or the active fiber force along the tendon at full activation with a
+    /// rigid tendon at the interval end's ℓMT, vMT (OpenSim's fast target), floored at
+    /// 1 % of F0 to keep the QP well scaled.
+    fn muscle_scales(&self, ws: &mut Workspace) {
+        let muscles = &self.plant.model.muscles.muscles;
+        for (i, mus) in muscles.iter().enumerate() {
+            let f0 = mus.params.max_isometric_force;
+            ws.f0[i] = match self.settings.muscle_weights {
+                MuscleWeights::MaxIsometricForce => f0,
+                MuscleWeights::ActiveForce => {
+                    let o = mus.rigid(1.0, ws.len1[i], ws.spd1[i]);
+                    let f = o.active_fiber_force * o.cos_pennation;
+                    if f.is_finite() {
+                        f.max(0.01 * f0)
+                    } else {
+                        f0
+                    }
+                }
+            };
         }
     }
 
