@@ -119,6 +119,7 @@ fn version() -> String {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Check { file, set } if is_cmc(&file) => check_cmc(&file, &set),
         Command::Check { file, set } if is_walking(&file) => check_walking(&file, &set),
         Command::Check { file, set } => match sinew::spec::load_with(&file, &set) {
             Ok((p, _)) => {
@@ -158,7 +159,78 @@ fn inverse_dynamics(setup: &Path, out: Option<PathBuf>) -> ExitCode {
 /// rows computed before), 2 for bad input.
 #[cfg(feature = "osim")]
 fn cmc(setup: &Path, out: Option<PathBuf>, quiet: bool) -> ExitCode {
-    match sinew::tools::cmc::tool::run_setup(setup, out.as_deref(), !quiet) {
+    cmc_outcome(sinew::tools::cmc::tool::run_setup(
+        setup,
+        out.as_deref(),
+        !quiet,
+    ))
+}
+
+/// Whether `file` is a CMC study (`[study] kind = "cmc"`).
+fn is_cmc(file: &Path) -> bool {
+    let source = std::fs::read_to_string(file).unwrap_or_default();
+    sinew::spec::study_kind(&source).as_deref() == Some("cmc")
+}
+
+#[cfg(feature = "osim")]
+fn check_cmc(file: &Path, set: &[Override]) -> ExitCode {
+    let r = sinew::spec::cmc::load_with(file, set)
+        .map_err(|e| e.to_string())
+        .and_then(|(spec, _)| {
+            sinew::tools::cmc::tool::check(&spec.resolved(file))
+                .map(|()| spec)
+                .map_err(|e| e.to_string())
+        });
+    match r {
+        Ok(spec) => {
+            println!("{}: ok ({})", file.display(), spec.name);
+            ExitCode::SUCCESS
+        }
+        Err(e) => fail(2, &e),
+    }
+}
+
+/// A CMC study: the resolved file as `problem.toml`, then the run's outputs and plots.
+#[cfg(feature = "osim")]
+fn solve_cmc(file: &Path, out: Option<PathBuf>, set: &[Override]) -> ExitCode {
+    let (spec, text) = match sinew::spec::cmc::load_with(file, set) {
+        Ok(p) => p,
+        Err(e) => return fail(2, &e),
+    };
+    let out = out.unwrap_or_else(|| default_run_dir(&spec.name));
+    eprintln!(
+        "sinew: solving {} ({}) -> {}",
+        file.display(),
+        spec.name,
+        out.display()
+    );
+    let written = std::fs::create_dir_all(&out)
+        .and_then(|()| std::fs::write(out.join("problem.toml"), &text));
+    if let Err(e) = written {
+        return fail(1, &format!("{}: {e}", out.display()));
+    }
+    cmc_outcome(sinew::tools::cmc::tool::run_spec(
+        &spec.resolved(file),
+        Some(&out),
+        true,
+    ))
+}
+
+#[cfg(not(feature = "osim"))]
+fn check_cmc(_file: &Path, _set: &[Override]) -> ExitCode {
+    fail(2, &"CMC studies need OpenSim import (feature `osim`)")
+}
+
+#[cfg(not(feature = "osim"))]
+fn solve_cmc(_file: &Path, _out: Option<PathBuf>, _set: &[Override]) -> ExitCode {
+    fail(2, &"CMC studies need OpenSim import (feature `osim`)")
+}
+
+#[cfg(feature = "osim")]
+fn cmc_outcome(
+    r: Result<sinew::tools::cmc::tool::CmcRun, sinew::tools::cmc::CmcError>,
+) -> ExitCode {
+    match r {
         Ok(run) => {
             for p in &run.files {
                 println!("wrote {}", p.display());
@@ -169,6 +241,13 @@ fn cmc(setup: &Path, out: Option<PathBuf>, quiet: bool) -> ExitCode {
                 run.result.seconds,
                 run.setup_seconds
             );
+            if !run.correlations.is_empty() {
+                let n = run.correlations.len() as f64;
+                let mean = run.correlations.iter().map(|m| m.r).sum::<f64>() / n;
+                eprintln!(
+                    "sinew cmc: excitation correlation with the reference: mean r = {mean:.3}"
+                );
+            }
             match &run.result.failure {
                 None => ExitCode::SUCCESS,
                 Some(f) => {
@@ -375,6 +454,9 @@ fn start(file: &Path, name: &str, out: &Path) -> StopFlag {
 }
 
 fn solve(file: &Path, out: Option<PathBuf>, set: &[Override]) -> ExitCode {
+    if is_cmc(file) {
+        return solve_cmc(file, out, set);
+    }
     if is_walking(file) {
         return solve_walking(file, out, set);
     }

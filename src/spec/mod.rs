@@ -28,6 +28,7 @@
 //! tol = 1e-8
 //! ```
 
+pub mod cmc;
 mod cost;
 pub(crate) mod diagnostics;
 mod models;

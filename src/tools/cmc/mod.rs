@@ -43,10 +43,13 @@
 //! run and are returned in [`CmcResult::failure`] with the time and cause; everything computed
 //! before is kept.
 
+pub mod compare;
 pub mod desired;
 pub mod integrator;
 pub mod output;
 pub mod plant;
+#[cfg(feature = "plot")]
+pub mod plots;
 pub mod predictor;
 mod run;
 pub mod setup;

@@ -2,9 +2,9 @@
 //! simulation (steps 1–5 of the module docs).
 
 use super::predictor::{excitation_for_force, predict_force, LengthPath};
-use super::{DynamicsAt, MuscleWeights, ReserveControls};
 use super::run::{Cmc, CmcFailure, IntervalReport, IntervalStatus};
 use super::work::Workspace;
+use super::{DynamicsAt, MuscleWeights, ReserveControls};
 use crate::model::MotionType;
 use crate::tools::static_opt::{Frame, FrameStatus};
 use std::time::Instant;
@@ -49,7 +49,8 @@ impl Cmc<'_> {
             DynamicsAt::IntervalEnd => (t1, &ws.qh[..], &ws.vh[..]),
             DynamicsAt::IntervalStart => (t, q, v),
         };
-        self.plant.required_forces(&mut ws.plant, tq, qq, vq, &ws.qdd);
+        self.plant
+            .required_forces(&mut ws.plant, tq, qq, vq, &ws.qdd);
         ws.tau.copy_from_slice(&ws.plant.d.tau);
         // Lengths at the interval end along the corrected desired kinematics, then at the
         // state now; the QP's moment arms are those of `qq`.
