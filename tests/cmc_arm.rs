@@ -9,9 +9,12 @@
 //!
 //! Analytic expectations checked: tracking RMS ≤ 0.1°; net muscle moment Σ r F within 5 % of
 //! the peak of I q̈; the flexor out-pulls the extensor where q̈ > 0 and vice versa (agonist
-//! and antagonist phases, excitations likewise); a 1 N·m-per-unit reserve stays below 1 % of
-//! the peak moment. Plus: infeasible accelerations are solved in penalty form and reported;
-//! an integrator failure stops the run with the time and cause, keeping the rows so far.
+//! and antagonist phases, excitations likewise); a 1 N·m-per-unit reserve stays below 2.5 %
+//! of the peak moment: with one muscle active, min (F/F̂)² + c² s.t. rF + c = τ gives
+//! c = τ / (1 + (r F̂)²), 0.7 % of τ for F̂ = F0 and 2 % for OpenSim's weight
+//! F̂ = F0 f_L f_V cos α ≈ 0.6 F0 of a shortening muscle (measured peak 1.7 %). Plus: infeasible
+//! accelerations are solved in penalty form and reported; an integrator failure stops the run
+//! with the time and cause, keeping the rows so far.
 
 use nalgebra::{Matrix3, Vector3};
 use sinew::model::muscle::path::{MusclePath, PathPoint, PointPath};
@@ -137,7 +140,7 @@ fn arm_tracks_a_sine_with_agonist_and_antagonist_phases() {
         let moment = arms[0] * ff + arms[1] * fe;
         worst_moment = worst_moment.max((moment + r.forces[k][2] - INERTIA * qdd).abs());
         assert!(
-            r.forces[k][2].abs() < 0.01 * peak,
+            r.forces[k][2].abs() < 0.025 * peak,
             "t = {t}: reserve {}",
             r.forces[k][2]
         );

@@ -198,6 +198,9 @@ fn solve_cmc(file: &Path, out: Option<PathBuf>, set: &[Override]) -> ExitCode {
         Err(e) => return fail(2, &e),
     };
     let out = out.unwrap_or_else(|| default_run_dir(&spec.name));
+    if let Err(e) = sinew::tools::cmc::tool::check(&spec.resolved(file)) {
+        return fail(2, &e);
+    }
     eprintln!(
         "sinew: solving {} ({}) -> {}",
         file.display(),
