@@ -2,31 +2,44 @@
 //! Anderson 2006; OpenSim's CMCTool): a muscle-driven forward simulation that tracks measured
 //! kinematics.
 //!
-//! Every control interval `[t, t + Δt]` (`cmc_time_window`, default 0.01 s):
+//! Every control interval `[t, t + Δt]` (`cmc_time_window`, default 0.01 s), as OpenSim's
+//! `CMC::computeControls` (CMC.cpp, CMC_TaskSet.cpp, CMCActuatorSubsystem.cpp,
+//! VectorFunctionForActuators.cpp, ActuatorForceTargetFast.cpp) does it:
 //! 1. **Desired accelerations** per tracked coordinate (`CMC_Joint` task, gains kp, kv):
 //!    `q̈_des = q̈_exp(t+Δt) + kv (q̇_exp(t) − q̇(t)) + kp (q_exp(t) − q(t))`: feedback on the
 //!    error now, feed-forward at the interval end where the optimised forces are reached.
-//!    (Measured on the shared walk: taking q_exp, q̇_exp at t+Δt against the state at t, which
-//!    builds the motion over Δt into the "error", tracks 1.5× worse; see results/cmc.)
-//! 2. **Reachable forces**: each muscle's activation and fiber states are integrated over the
+//! 2. **Predicted configuration** at the interval end: the errors now carried along the
+//!    desired kinematics (OpenSim's "corrections"), `q̂ = q_exp(t+Δt) + (q − q_exp)(t)`,
+//!    `q̂̇ = q̇_exp(t+Δt) + (q̇ − q̇_exp)(t)`.
+//! 3. **Reachable forces**: each muscle's activation and fiber states are integrated over the
 //!    interval with the excitation at its lower and upper bound, the musculotendon length
-//!    moving from the simulated state to the desired kinematics ([`predictor`]); this gives
-//!    the force range `[F_min, F_max]` at `t + Δt` ([`predictor::ForceTarget::End`], OpenSim's
-//!    choice and the default) or of the interval's mean force (`Mean`, an option).
-//! 3. **Fast target** (OpenSim's `use_fast_optimization_target`), a QP solved by Clarabel
+//!    moving from the simulated state to `q̂` ([`predictor`]); this gives the force range
+//!    `[F_min, F_max]` at `t + Δt` ([`predictor::ForceTarget::End`], OpenSim's choice and the
+//!    default) or of the interval's mean force (`Mean`, an option).
+//! 4. **Fast target** (OpenSim's `use_fast_optimization_target`), a QP solved by Clarabel
 //!    through [`crate::tools::static_opt`] (assembled once, data updated per interval):
-//!    `min Σᵢ (Fᵢ/F0ᵢ)² + Σᵣ cᵣ²` s.t. `R(q) F + Σᵣ B_r F°ᵣ cᵣ = τ_req`,
-//!    `F_min ≤ F ≤ F_max`, reserve control bounds, where
-//!    `τ_req = M(q) q̈_des + b(q, q̇) − τ_limits − Σ Jᵀ f_ext` (the desired accelerations as
-//!    equality constraints). If no forces within bounds meet them, the interval is re-solved
-//!    with a heavily weighted free torque per coordinate (the penalty form; static
-//!    optimisation's elastic fallback) and reported with the coordinate that lacked force.
-//! 4. **Excitations**: per muscle, the excitation whose predicted end-of-interval force is
+//!    `min Σᵢ (Fᵢ/F̂ᵢ)² + Σᵣ cᵣ²` s.t. `R(q̂) F + Σᵣ B_r(q̂) F°ᵣ cᵣ = τ_req`,
+//!    `F_min ≤ F ≤ F_max`, reserve control bounds, with the equations of motion at `t + Δt`
+//!    in the predicted configuration ([`DynamicsAt::IntervalEnd`]):
+//!    `τ_req = M(q̂) q̈_des + b(q̂, q̂̇) − τ_limits − Σ Jᵀ f_ext(t+Δt)` (the desired
+//!    accelerations as equality constraints) and `F̂ᵢ = F0 f_L f_V cos α` at full activation
+//!    with a rigid tendon at `q̂` ([`MuscleWeights::ActiveForce`]). If no forces within bounds
+//!    meet them, the interval is re-solved with a heavily weighted free torque per
+//!    coordinate (the penalty form; static optimisation's elastic fallback) and reported with
+//!    the coordinate that lacked force.
+//! 5. **Excitations**: per muscle, the excitation whose predicted end-of-interval force is
 //!    the optimal one (root of force vs excitation, linear between the two bounds then
 //!    refined, [`predictor::excitation_for_force`]).
-//! 5. **Forward simulation** of the full state `[q, q̇, a, f̃T]` over the interval with the
-//!    excitations and reserve controls held constant, by an adaptive Dormand–Prince 5(4)
-//!    ([`integrator`], tolerance = `integrator_error_tolerance`), with the external loads.
+//! 6. **Forward simulation** of the full state `[q, q̇, a, f̃T]` over the interval by an
+//!    adaptive Dormand–Prince 5(4) ([`integrator`], tolerance = `integrator_error_tolerance`)
+//!    with the external loads; excitations are held, reserve controls go linearly from the
+//!    previous interval's value to the new one ([`ReserveControls::Linear`], OpenSim's
+//!    `ControlLinear` nodes), as the muscle forces rise from their previous values.
+//!
+//! Why steps 2, 4 and 6 matter (measured on the shared walk, results/cmc): the muscle forces
+//! reach the optimised values only at `t + Δt`; optimising them against the dynamics and
+//! loads at `t` lags them by one interval (RMS errors up to 0.5°), and reserves held at the
+//! new value lead the muscles by half an interval (0.2° at the pelvis, hips and lumbar).
 //!
 //! **Initial state** (OpenSim's CMCTool: the first 0.03 s settle the muscle states): q, q̇
 //! from the desired kinematics at `t0`, activations 0.05 (clamped to the excitation bounds),
@@ -162,7 +175,9 @@ pub enum DynamicsAt {
     /// CMC, `CMC::computeControls` optimises at the actuator subsystem's end state).
     #[default]
     IntervalEnd,
-    /// At `t` in the simulated state.
+    /// At `t` in the simulated state, the muscles' length paths ending on the desired
+    /// kinematics at `t + Δt` (sinew's first procedure, kept for comparison: it lags the
+    /// loads and the forces by one interval, see results/cmc).
     IntervalStart,
 }
 

@@ -52,9 +52,14 @@ impl Cmc<'_> {
         self.plant
             .required_forces(&mut ws.plant, tq, qq, vq, &ws.qdd);
         ws.tau.copy_from_slice(&ws.plant.d.tau);
-        // Lengths at the interval end along the corrected desired kinematics, then at the
-        // state now; the QP's moment arms are those of `qq`.
-        self.plant.muscle_geometry(&mut ws.plant, &ws.qh, &ws.vh);
+        // Lengths at the interval end (along the corrected desired kinematics, or the desired
+        // ones for `IntervalStart`, sinew's earlier procedure), then at the state now; the
+        // QP's moment arms are those of `qq`.
+        let (qe1, ve1) = match self.settings.dynamics_at {
+            DynamicsAt::IntervalEnd => (&ws.qh, &ws.vh),
+            DynamicsAt::IntervalStart => (&ws.qe, &ws.ve),
+        };
+        self.plant.muscle_geometry(&mut ws.plant, qe1, ve1);
         ws.len1.copy_from_slice(&ws.plant.lengths);
         ws.spd1.copy_from_slice(&ws.plant.speeds);
         if self.settings.dynamics_at == DynamicsAt::IntervalEnd {
