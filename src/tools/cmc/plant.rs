@@ -144,6 +144,9 @@ pub struct Plant<'m> {
     pub reserves: Vec<(Actuator, f64)>,
     /// External loads and the body index of each force.
     pub loads: Option<(ExternalLoads, Vec<usize>)>,
+    /// Coordinates some muscle crosses (moment arms are computed for these only; the others'
+    /// are zero); empty = all. See [`Plant::crossed_coordinates`].
+    pub crossed: Vec<usize>,
 }
 
 /// Workspace of a [`Plant`] (allocated once).
@@ -152,6 +155,7 @@ pub struct PlantWork {
     /// f64 model workspace.
     pub d: ModelData<f64>,
     dd: ModelData<Dual64>,
+    qd: Vec<Dual64>,
     /// ℓMT per muscle (m).
     pub lengths: Vec<f64>,
     /// vMT per muscle (m/s).
@@ -181,6 +185,7 @@ impl<'m> Plant<'m> {
         PlantWork {
             d: m.create_data(),
             dd: m.create_data(),
+            qd: vec![Dual64::from(0.0); m.nq()],
             lengths: vec![0.0; m.nm()],
             speeds: vec![0.0; m.nm()],
             r: vec![0.0; m.nq() * m.nm()],
@@ -193,11 +198,43 @@ impl<'m> Plant<'m> {
         }
     }
 
-    /// Musculotendon lengths, moment arms and lengthening speeds at `(q, v)` into `w`.
+    /// The coordinates whose moment arm exceeds 1e-9 m for some muscle in some of the
+    /// configurations `qs` (e.g. samples of the desired kinematics): the others (a floating
+    /// base, joints no muscle crosses) move every muscle's path rigidly.
+    pub fn crossed_coordinates(model: &Model, qs: &[Vec<f64>]) -> Vec<usize> {
+        let (nq, nm) = (model.nq(), model.nm());
+        let mut d = model.create_data::<Dual64>();
+        let (mut len, mut r) = (vec![0.0; nm], vec![0.0; nq * nm]);
+        let mut crossed = vec![false; nq];
+        for q in qs {
+            model.moment_arms(&mut d, q, &mut len, &mut r);
+            for (j, c) in crossed.iter_mut().enumerate() {
+                *c |= (0..nm).any(|i| r[i * nq + j].abs() > 1e-9);
+            }
+        }
+        (0..nq).filter(|&j| crossed[j]).collect()
+    }
+
+    /// Musculotendon lengths, moment arms and lengthening speeds at `(q, v)` into `w`: one
+    /// dual-number pass per crossed coordinate.
     pub fn muscle_geometry(&self, w: &mut PlantWork, q: &[f64], v: &[f64]) {
         let nq = self.model.nq();
-        self.model
-            .moment_arms(&mut w.dd, q, &mut w.lengths, &mut w.r);
+        if self.crossed.is_empty() {
+            self.model
+                .moment_arms(&mut w.dd, q, &mut w.lengths, &mut w.r);
+        } else {
+            w.r.iter_mut().for_each(|x| *x = 0.0);
+            for &j in &self.crossed {
+                for (k, x) in w.qd.iter_mut().enumerate() {
+                    *x = Dual64::new(q[k], if k == j { 1.0 } else { 0.0 });
+                }
+                self.model.muscle_lengths(&mut w.dd, &w.qd);
+                for (i, l) in w.dd.lengths.iter().enumerate() {
+                    w.r[i * nq + j] = -l.eps;
+                    w.lengths[i] = l.re;
+                }
+            }
+        }
         for (i, s) in w.speeds.iter_mut().enumerate() {
             *s = -(0..nq).map(|j| w.r[i * nq + j] * v[j]).sum::<f64>();
         }

@@ -152,6 +152,7 @@ impl<'m> Cmc<'m> {
             .map(|c| c.name.clone())
             .collect();
         let (kp, kv) = gains(&names, &inp.tasks)?;
+        let nq = model.nq();
         let desired = Desired::new(model, &inp.desired, inp.lowpass_cutoff)?;
         let (d0, d1) = desired.range();
         let (t0, t1) = inp.time_range;
@@ -206,11 +207,20 @@ impl<'m> Cmc<'m> {
             None => None,
         };
         let so = qp(model, &names, &actuators, &reserves, &settings)?;
+        let samples: Vec<Vec<f64>> = (0..=8)
+            .map(|k| {
+                let (mut q, mut v, mut a) = (vec![0.0; nq], vec![0.0; nq], vec![0.0; nq]);
+                desired.eval(t0 + (t1 - t0) * k as f64 / 8.0, &mut q, &mut v, &mut a);
+                q
+            })
+            .collect();
+        let crossed = Plant::crossed_coordinates(model, &samples);
         Ok(Self {
             plant: Plant {
                 model,
                 reserves,
                 loads,
+                crossed,
             },
             desired,
             kp,
