@@ -2,7 +2,8 @@
 //! target force (OpenSim CMC's actuator-force predictor and root solve).
 //!
 //! Over `[t0, t1]` the musculotendon length follows the cubic Hermite `ℓMT(t)` through
-//! `(ℓ0, v0)` at t0 (the simulated state) and `(ℓ1, v1)` at t1 (the desired kinematics),
+//! `(ℓ0, v0)` at t0 (the simulated state) and `(ℓ1, v1)` at t1 (the predicted configuration,
+//! see [`super::DynamicsAt`]),
 //! and `vMT = dℓMT/dt`. With the excitation `u` held constant, the muscle's own states
 //! `(a, s)` are integrated over the interval ([`super::integrator::Dopri5`]) and the tendon
 //! force `F(t1; u)` is returned. `F` increases with `u`, so
