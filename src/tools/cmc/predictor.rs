@@ -3,10 +3,10 @@
 //!
 //! Over `[t0, t1]` the musculotendon length follows the cubic Hermite `ℓMT(t)` through
 //! `(ℓ0, v0)` at t0 (the simulated state) and `(ℓ1, v1)` at t1 (the predicted configuration,
-//! see [`super::DynamicsAt`]),
-//! and `vMT = dℓMT/dt`. With the excitation `u` held constant, the muscle's own states
-//! `(a, s)` are integrated over the interval ([`super::integrator::Dopri5`]) and the tendon
-//! force `F(t1; u)` is returned. `F` increases with `u`, so
+//! see [`super::DynamicsAt`]), and `vMT = dℓMT/dt`. With the excitation `u` held constant,
+//! the muscle's own states `(a, s)` are integrated over the interval
+//! ([`super::integrator::Dopri5`]) and the tendon force `F(t1; u)` is returned. `F` increases
+//! with `u`, so
 //! - `[F(t1; u_min), F(t1; u_max)]` is the force range reachable by the end of the interval
 //!   (the bounds of the interval's optimisation), and
 //! - the excitation for a target force `F*` is the root of `F(t1; u) − F*`, found by the

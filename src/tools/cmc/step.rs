@@ -24,10 +24,50 @@ impl Cmc<'_> {
     ) -> Result<IntervalReport, CmcFailure> {
         let start = Instant::now();
         let m = self.plant.model;
-        let (nq, nm) = (m.nq(), m.nm());
+        let nm = m.nm();
         if let Some(k) = x.iter().position(|v| !v.is_finite()) {
             return Err(fail(t, format!("state {k} is not finite")));
         }
+        self.interval_dynamics(ws, t, t1, x);
+        self.muscle_scales(ws);
+        self.force_ranges(ws, t, t1, x)?;
+        let qp_start = Instant::now();
+        let status = self.solve_qp(ws, t)?;
+        let qp_seconds = qp_start.elapsed().as_secs_f64();
+        self.excitations(ws, t, t1, x)?;
+        let (u, c) = ws.controls.split_at(nm);
+        if !ws.have_prev || self.settings.reserve_controls == ReserveControls::Constant {
+            ws.c_prev.copy_from_slice(c);
+        }
+        let (plant, pw, cp, cn) = (&self.plant, &mut ws.plant, &ws.c_prev, &mut ws.c_now);
+        // Reserve controls linear from the previous interval's value to the new one
+        // (OpenSim's ControlLinear nodes at the interval ends) or held.
+        let mut f = |tt: f64, y: &[f64], dy: &mut [f64]| {
+            let s = ((tt - t) / (t1 - t)).clamp(0.0, 1.0);
+            cn.iter_mut()
+                .zip(cp.iter().zip(c))
+                .for_each(|(o, (a, b))| *o = a + s * (b - a));
+            plant.rhs(pw, tt, y, u, cn, dy)
+        };
+        let x0 = x.to_vec();
+        let res = ws.ig.integrate(&mut f, t, t1, x);
+        ws.c_prev.copy_from_slice(c);
+        ws.have_prev = true;
+        match res {
+            Ok(stats) => Ok(self.report(ws, t, t1, x, status, qp_seconds, start, stats.accepted)),
+            Err(e) => {
+                x.copy_from_slice(&x0);
+                Err(fail(t, format!("forward integration failed: {e}")))
+            }
+        }
+    }
+
+    /// Steps 1–2 and the QP data of step 4 (module docs): desired accelerations into
+    /// `ws.qdd`, the predicted configuration into `ws.qh`, `ws.vh`, required generalised
+    /// forces into `ws.tau`, lengths and speeds at both ends, moment arms and reserve
+    /// columns of the configuration the QP sees.
+    fn interval_dynamics(&self, ws: &mut Workspace, t: f64, t1: f64, x: &[f64]) {
+        let nq = self.plant.model.nq();
         // Feedback on the error now, feed-forward of the acceleration at the interval end,
         // where the optimised forces are reached.
         self.desired.eval(t, &mut ws.qe, &mut ws.ve, &mut ws.ae);
@@ -72,37 +112,6 @@ impl Cmc<'_> {
             ws.r.copy_from_slice(&ws.plant.r);
         }
         self.plant.reserve_columns(&mut ws.plant, qq, &mut ws.cols);
-        self.muscle_scales(ws);
-        self.force_ranges(ws, t, t1, x)?;
-        let qp_start = Instant::now();
-        let status = self.solve_qp(ws, t)?;
-        let qp_seconds = qp_start.elapsed().as_secs_f64();
-        self.excitations(ws, t, t1, x)?;
-        let (u, c) = ws.controls.split_at(nm);
-        if !ws.have_prev || self.settings.reserve_controls == ReserveControls::Constant {
-            ws.c_prev.copy_from_slice(c);
-        }
-        let (plant, pw, cp, cn) = (&self.plant, &mut ws.plant, &ws.c_prev, &mut ws.c_now);
-        // Reserve controls linear from the previous interval's value to the new one
-        // (OpenSim's ControlLinear nodes at the interval ends) or held.
-        let mut f = |tt: f64, y: &[f64], dy: &mut [f64]| {
-            let s = ((tt - t) / (t1 - t)).clamp(0.0, 1.0);
-            cn.iter_mut()
-                .zip(cp.iter().zip(c))
-                .for_each(|(o, (a, b))| *o = a + s * (b - a));
-            plant.rhs(pw, tt, y, u, cn, dy)
-        };
-        let x0 = x.to_vec();
-        let res = ws.ig.integrate(&mut f, t, t1, x);
-        ws.c_prev.copy_from_slice(c);
-        ws.have_prev = true;
-        match res {
-            Ok(stats) => Ok(self.report(ws, t, t1, x, status, qp_seconds, start, stats.accepted)),
-            Err(e) => {
-                x.copy_from_slice(&x0);
-                Err(fail(t, format!("forward integration failed: {e}")))
-            }
-        }
     }
 
     /// The force scale `F̂ᵢ` of each muscle's QP variable `Fᵢ/F̂ᵢ` (whose square is its
