@@ -4,6 +4,7 @@
 //! radians. Body index 0 is ground.
 
 pub mod contact;
+pub mod edit;
 pub mod file;
 pub mod function;
 pub mod import;

@@ -30,6 +30,7 @@
 
 mod cost;
 pub(crate) mod diagnostics;
+pub mod model_edit;
 mod models;
 pub mod overrides;
 pub mod walking;
@@ -259,6 +260,14 @@ pub fn load_walking_with(
 /// Deserialize `text` as `T`, mapping errors to `file:line:col` messages.
 fn parse_as<T: serde::de::DeserializeOwned>(text: &str, path: &Path) -> Result<T, SpecError> {
     toml::from_str(text).map_err(|e| {
+        if let Some((line, col, message)) = model_edit::locate_error(text) {
+            return SpecError::Parse {
+                path: path.into(),
+                line,
+                col,
+                message,
+            };
+        }
         let (line, col) = e.span().map(|s| line_col(text, s.start)).unwrap_or((1, 1));
         let mut message = explain(e.message(), text, line);
         if message.starts_with("unknown key") {

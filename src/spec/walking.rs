@@ -7,6 +7,10 @@
 //! kind = "predict"                    # or "track"
 //! [model]
 //! file = "gait2d.model.toml"          # .osim or sinew model file, relative to this file
+//! [[model.edit]]                      # optional, in order (spec::model_edit): remove-muscles,
+//! kind = "weld"                       # add-reserves, weld, replace-muscles,
+//! coordinate = "lumbar"               # scale-max-isometric-force
+//! value = 0
 //! [walking]
 //! forward = "pelvis_tx"               # coordinate that advances (no value symmetry)
 //! right_foot = ["heel_r", "toe_r"]    # contact spheres summed into the right GRF
@@ -92,12 +96,15 @@ pub enum WalkingKind {
     Predict,
 }
 
-/// `[model]`: a file.
+/// `[model]`: a file and optional edits ([`super::model_edit`]).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModelFileSpec {
     /// `.osim` or sinew `.toml` model, relative to the problem file.
     pub file: PathBuf,
+    /// `[[model.edit]]`, applied in order after loading.
+    #[serde(default, rename = "edit", skip_serializing_if = "Vec::is_empty")]
+    pub edits: Vec<super::model_edit::ModelEditSpec>,
 }
 
 /// `[walking]`.
@@ -232,6 +239,7 @@ pub struct GuessSpec {
 impl WalkingFile {
     /// Check values that parse but make no sense together; the message names the key.
     pub fn validate(&self) -> Result<(), String> {
+        super::model_edit::validate_edits(&self.model.edits)?;
         if self.problem.intervals < 2 {
             return Err("problem.intervals: at least 2".into());
         }

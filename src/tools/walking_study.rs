@@ -10,6 +10,7 @@ use crate::model::{Model, MotionType};
 use crate::nlp::Nlp;
 use crate::observe::{History, Observe, StopFlag};
 use crate::ocp::{Bounds, Constraint, Exponent, Goal, NoTerms, Ocp};
+use crate::spec::model_edit::{apply_edits, EditLog};
 use crate::spec::walking::{GoalSpec, TimeSpec, Unit, WalkingFile, WalkingKind};
 use crate::spec::SpecError;
 use crate::tools::walking::{self, Feet, WalkingOptions, WalkingPhase};
@@ -26,8 +27,15 @@ fn invalid(file: &Path, message: String) -> Error {
     })
 }
 
-/// Load the model named by `[model] file` (relative to the problem file's directory).
-pub fn load_model(file: &Path, spec: &WalkingFile) -> Result<Model, Error> {
+/// Load the model named by `[model] file` (relative to the problem file's directory) and
+/// apply the `[[model.edit]]` tables in order.
+pub fn load_model(file: &Path, spec: &WalkingFile) -> Result<(Model, EditLog), Error> {
+    let mut model = load_model_file(file, spec)?;
+    let log = apply_edits(&mut model, &spec.model.edits).map_err(|m| invalid(file, m))?;
+    Ok((model, log))
+}
+
+fn load_model_file(file: &Path, spec: &WalkingFile) -> Result<Model, Error> {
     let path = resolve(file, &spec.model.file);
     match path.extension().and_then(|e| e.to_str()) {
         #[cfg(feature = "osim")]
@@ -55,7 +63,12 @@ fn read_table(file: &Path, rel: &Path, key: &str) -> Result<Trajectory, Error> {
 }
 
 /// Coordinate bounds in SI units; `deg` only on rotational coordinates.
-fn options(file: &Path, spec: &WalkingFile, model: &Model) -> Result<WalkingOptions, Error> {
+fn options(
+    file: &Path,
+    spec: &WalkingFile,
+    model: &Model,
+    log: &EditLog,
+) -> Result<WalkingOptions, Error> {
     let mut opts = WalkingOptions {
         bounds: Vec::new(),
         effort_weight: 0.0,
@@ -66,9 +79,10 @@ fn options(file: &Path, spec: &WalkingFile, model: &Model) -> Result<WalkingOpti
             invalid(
                 file,
                 format!(
-                    "bounds #{}: the model has no coordinate '{}'",
+                    "bounds #{}: the model has no coordinate '{}'{}",
                     k + 1,
-                    b.coordinate
+                    b.coordinate,
+                    log.gone("coordinate", &b.coordinate)
                 ),
             )
         })?;
@@ -107,17 +121,21 @@ fn phase(
     file: &Path,
     spec: &WalkingFile,
     model: Arc<Model>,
+    log: &EditLog,
 ) -> Result<(WalkingPhase, Tables), Error> {
     let feet = Feet {
         right: spec.walking.right_foot.clone(),
         left: spec.walking.left_foot.clone(),
     };
     let bad = |e: String| invalid(file, e);
-    let opts = options(file, spec, &model)?;
+    let opts = options(file, spec, &model, log)?;
     let dynamics = walking::dynamics(model.clone(), &feet).map_err(|e| bad(e.to_string()))?;
     let fwd = model
         .coordinate_index(&opts.forward)
-        .ok_or_else(|| bad(format!("walking.forward: no coordinate '{}'", opts.forward)))?;
+        .ok_or_else(|| {
+            let gone = log.gone("coordinate", &opts.forward);
+            bad(format!("walking.forward: no coordinate '{}'{gone}", opts.forward))
+        })?;
     let fwd_value = format!("{}/value", dynamics.coordinate_path(fwd));
     let mut goals = Vec::new();
     let mut tables = Vec::new();
@@ -198,8 +216,8 @@ fn settings(spec: &WalkingFile) -> CollocationSettings {
 
 /// Everything short of solving: load the model, resolve every name and transcribe.
 pub fn check(file: &Path, spec: &WalkingFile) -> Result<(), Error> {
-    let model = Arc::new(load_model(file, spec)?);
-    let (phase, _) = phase(file, spec, model)?;
+    let (model, log) = load_model(file, spec)?;
+    let (phase, _) = phase(file, spec, Arc::new(model), &log)?;
     let settings = settings(spec);
     Collocation::new(Ocp::new(phase), settings)?;
     Ok(())
@@ -217,8 +235,9 @@ pub fn run(
 ) -> Result<RunOutcome, Error> {
     std::fs::create_dir_all(out_dir).map_err(|e| Error::io(out_dir, e))?;
     write_file(&out_dir.join("problem.toml"), source_text.as_bytes())?;
-    let model = Arc::new(load_model(file, spec)?);
-    let (phase, tables) = phase(file, spec, model)?;
+    let (model, log) = load_model(file, spec)?;
+    let edited = write_edited_model(&model, &log, spec, out_dir)?;
+    let (phase, tables) = phase(file, spec, Arc::new(model), &log)?;
     let settings = settings(spec);
     let mut nlp = Collocation::new(Ocp::new(phase), settings)?;
     if let Some(g) = &spec.guess.file {
@@ -245,7 +264,7 @@ pub fn run(
         .with_stop_flag(stop)
         .solve(&mut nlp, &mut history);
     let written = write_file(&out_dir.join("iterations.csv"), history.to_csv().as_bytes());
-    let outcome = write_outputs(&mut nlp, sol?, spec, out_dir);
+    let outcome = write_outputs(&mut nlp, sol?, spec, out_dir, edited.as_ref());
     written?;
     outcome
 }
@@ -258,11 +277,38 @@ fn final_time_guess(spec: &WalkingFile) -> Option<f64> {
     }
 }
 
+/// With `[[model.edit]]`s, the edited model as `model.toml` in the run directory (what was
+/// solved; the plots draw it) and the edit log; `None` without edits or when the model-file
+/// format cannot hold the model (polynomial paths).
+fn write_edited_model(
+    model: &Model,
+    log: &EditLog,
+    spec: &WalkingFile,
+    out_dir: &Path,
+) -> Result<Option<(PathBuf, Vec<String>)>, Error> {
+    if spec.model.edits.is_empty() {
+        return Ok(None);
+    }
+    let header = format!(
+        "{} after the [[model.edit]] tables of problem '{}'",
+        spec.model.file.display(),
+        spec.name
+    );
+    let Ok(text) = crate::model::file::to_toml(model, &header) else {
+        return Ok(None);
+    };
+    let path = out_dir.join("model.toml");
+    write_file(&path, text.as_bytes())?;
+    let path = std::fs::canonicalize(&path).unwrap_or(path);
+    Ok(Some((path, log.notes.clone())))
+}
+
 fn write_outputs(
     nlp: &mut Collocation<MuscleDriven, NoTerms>,
     sol: crate::nlp::NlpSolution,
     spec: &WalkingFile,
     out_dir: &Path,
+    edited: Option<&(PathBuf, Vec<String>)>,
 ) -> Result<RunOutcome, Error> {
     let out = nlp.solution(sol, 10);
     let traj = &out.phases[0];
@@ -282,6 +328,10 @@ fn write_outputs(
     .into();
     summary["final_time"] = nlp.times_of(&out.nlp.x).1.into();
     summary["versions"] = versions();
+    if let Some((path, notes)) = edited {
+        summary["model_file"] = path.display().to_string().into();
+        summary["model_edit_notes"] = notes.clone().into();
+    }
     let text = serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n";
     write_file(&out_dir.join("summary.json"), text.as_bytes())?;
     Ok(RunOutcome::from_nlp(&out.nlp))

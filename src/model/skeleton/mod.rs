@@ -58,6 +58,7 @@ pub mod limits;
 pub mod spatial;
 #[cfg(test)]
 mod tests;
+mod weld;
 #[cfg(test)]
 pub(crate) mod tests_support {
     pub(crate) use super::tests::ad_jacobian;
@@ -67,6 +68,7 @@ pub use builder::SkeletonBuilder;
 pub use data::SkeletonData;
 pub use derivatives::DerivativeData;
 pub use joint::{JointKind, SpatialTransform, TransformAxis};
+pub use weld::WeldMap;
 
 pub(crate) use joint::JointModel;
 use nalgebra::{Matrix3, Vector3};
