@@ -21,7 +21,8 @@ fn sinew(args: &[&str]) -> std::process::Output {
         .expect("run sinew")
 }
 
-fn run_coarse(file: &str, extra: &[&str]) {
+/// Solve `file` coarsely; `also` lists result files expected besides the usual ones.
+fn run_coarse(file: &str, extra: &[&str], also: &[&str]) {
     let out = std::env::temp_dir().join(format!(
         "sinew-walking-{}-{}",
         file.replace('/', "_"),
@@ -50,7 +51,10 @@ fn run_coarse(file: &str, extra: &[&str]) {
         "summary.json",
         "solver.log",
         "iterations.csv",
-    ] {
+    ]
+    .iter()
+    .chain(also)
+    {
         assert!(out.join(f).is_file(), "{file}: {f} missing\n{err}");
     }
     let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
@@ -62,7 +66,9 @@ fn run_coarse(file: &str, extra: &[&str]) {
 fn native_gait_prediction_file_runs() {
     let o = sinew(&["check", "problems/gait2d/predict.toml"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    run_coarse("problems/gait2d/predict.toml", &[]);
+    run_coarse("problems/gait2d/predict.toml", &[], &[]);
+    // [[model.edit]]: the edited model is written next to the solution.
+    run_coarse("problems/gait2d/predict_edited.toml", &[], &["model.toml"]);
 }
 
 #[test]
@@ -70,10 +76,10 @@ fn moco_example_files_run() {
     if common::shared::shared("opensim/example2DWalking").is_none() {
         return;
     }
-    run_coarse("problems/moco2d/track.toml", &[]);
+    run_coarse("problems/moco2d/track.toml", &[], &[]);
     let guess = root().join("results/gait2d/sinew/tracking_solution.sto");
     assert!(guess.is_file(), "{} missing", guess.display());
-    run_coarse("problems/moco2d/predict.toml", &[]);
+    run_coarse("problems/moco2d/predict.toml", &[], &[]);
 }
 
 #[test]
@@ -98,6 +104,16 @@ fn walking_file_errors_name_the_item() {
             "right_foot = [\"heel_r\"",
             "right_foot = [\"hel_r\"",
             "no contact sphere named 'hel_r'",
+        ),
+        (
+            "[walking]",
+            "[[model.edit]]\nkind = \"wled\"\n[walking]",
+            "bad.toml:15:1: unknown kind 'wled' in [[model.edit]] #1 (did you mean 'weld'?)",
+        ),
+        (
+            "[walking]",
+            "[[model.edit]]\nkind = \"weld\"\ncoordinate = \"lumbar\"\n[walking]",
+            "bounds #4: the model has no coordinate 'lumbar' (removed by model.edit #1 (weld))",
         ),
     ];
     for (from, to, want) in cases {
