@@ -352,3 +352,31 @@ fn rigid_tendon_and_ignored_passive_force_give_the_closed_form_isometric_force()
     let e = ModelEdit::ReplaceMuscles(th).apply(&mut m.clone()).unwrap_err();
     assert!(e.to_string().starts_with("muscle 'glut_max_r'"), "{e}");
 }
+
+#[test]
+fn model_inspect_applies_the_edits_of_a_problem_file() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let run = |edit: &std::path::Path| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_sinew"))
+            .args(["model", "inspect", "--json", "--edit"])
+            .arg(edit)
+            .arg(root.join("problems/gait2d/gait2d.model.toml"))
+            .output()
+            .unwrap()
+    };
+    let o = run(&root.join("problems/gait2d/predict_edited.toml"));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("actuator 'lumbarAct' removed"), "{err}");
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["coordinates"].as_array().unwrap().len(), 9);
+    let text = v["actuators"].to_string();
+    assert!(text.contains("reserve_ankle_angle_l") && !text.contains("lumbarAct"), "{text}");
+    let bad = std::env::temp_dir().join(format!("sinew-bad-edit-{}.toml", std::process::id()));
+    std::fs::write(&bad, "[model]\n[[model.edit]]\nkind = \"weld\"\ncoordinate = \"lumbr\"\n").unwrap();
+    let o = run(&bad);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("model.edit #1 (weld): the model has no coordinate named 'lumbr' (did you mean 'lumbar'?)"), "{err}");
+    std::fs::remove_file(bad).ok();
+}

@@ -81,6 +81,9 @@ enum ModelCommand {
     Inspect {
         /// The model file (.osim, or .toml for a sinew model file).
         model: PathBuf,
+        /// Apply the `[[model.edit]]` tables of this file (a problem file or edits only) first.
+        #[arg(long)]
+        edit: Option<PathBuf>,
         /// Print JSON instead of text.
         #[arg(long)]
         json: bool,
@@ -95,6 +98,9 @@ enum ModelCommand {
         /// Output CSV.
         #[arg(long)]
         out: PathBuf,
+        /// Apply the `[[model.edit]]` tables of this file (a problem file or edits only) first.
+        #[arg(long)]
+        edit: Option<PathBuf>,
     },
     /// Convert a model (.osim or .toml) to a sinew model file (.toml) that loads to the same numbers.
     Convert {
@@ -102,6 +108,9 @@ enum ModelCommand {
         input: PathBuf,
         /// Output .toml.
         output: PathBuf,
+        /// Apply the `[[model.edit]]` tables of this file (a problem file or edits only) first.
+        #[arg(long)]
+        edit: Option<PathBuf>,
     },
 }
 
@@ -201,16 +210,38 @@ fn load_model(path: &Path) -> Result<sinew::model::Model, String> {
     }
 }
 
+/// [`load_model`], then the `[[model.edit]]` tables of `edit` (notes printed to stderr).
+#[cfg(feature = "osim")]
+fn load_edited(path: &Path, edit: Option<&Path>) -> Result<sinew::model::Model, String> {
+    let mut m = load_model(path)?;
+    if let Some(file) = edit {
+        let edits = sinew::spec::model_edit::load_edits(file).map_err(|e| e.to_string())?;
+        let log = sinew::spec::model_edit::apply_edits(&mut m, &edits)
+            .map_err(|e| format!("{}: {e}", file.display()))?;
+        for n in &log.notes {
+            eprintln!("sinew: {n}");
+        }
+    }
+    Ok(m)
+}
+
 #[cfg(feature = "osim")]
 fn model_command(command: ModelCommand) -> ExitCode {
     use sinew::tools::model_report::{eval_header, evaluate, summarize};
     match command {
-        ModelCommand::Convert { input, output } => {
-            let m = match load_model(&input) {
+        ModelCommand::Convert {
+            input,
+            output,
+            edit,
+        } => {
+            let m = match load_edited(&input, edit.as_deref()) {
                 Ok(m) => m,
                 Err(e) => return fail(2, &e),
             };
             let mut header = format!("sinew model file converted from {}", input.display());
+            if let Some(e) = &edit {
+                header.push_str(&format!(", edited by the [[model.edit]] tables of {}", e.display()));
+            }
             for w in &m.warnings {
                 header.push_str(&format!("\nimport warning: {}", w.replace('\n', " ")));
             }
@@ -220,8 +251,8 @@ fn model_command(command: ModelCommand) -> ExitCode {
             eprintln!("sinew: wrote {}", output.display());
             ExitCode::SUCCESS
         }
-        ModelCommand::Inspect { model, json } => {
-            let m = match load_model(&model) {
+        ModelCommand::Inspect { model, json, edit } => {
+            let m = match load_edited(&model, edit.as_deref()) {
                 Ok(m) => m,
                 Err(e) => return fail(2, &e),
             };
@@ -236,8 +267,13 @@ fn model_command(command: ModelCommand) -> ExitCode {
             }
             ExitCode::SUCCESS
         }
-        ModelCommand::Eval { model, states, out } => {
-            let m = match load_model(&model) {
+        ModelCommand::Eval {
+            model,
+            states,
+            out,
+            edit,
+        } => {
+            let m = match load_edited(&model, edit.as_deref()) {
                 Ok(m) => m,
                 Err(e) => return fail(2, &e),
             };

@@ -395,6 +395,30 @@ fn names(m: &Model) -> Vec<(&'static str, String)> {
     c.chain(mu).chain(a).collect()
 }
 
+/// The `[[model.edit]]` tables of a file: a problem file, or a file holding only such tables
+/// (other keys are ignored), validated. For `sinew model inspect|eval|convert --edit`.
+pub fn load_edits(path: &std::path::Path) -> Result<Vec<ModelEditSpec>, super::SpecError> {
+    #[derive(Deserialize)]
+    struct ModelTable {
+        #[serde(default)]
+        edit: Vec<ModelEditSpec>,
+    }
+    #[derive(Deserialize)]
+    struct Doc {
+        model: ModelTable,
+    }
+    let text = std::fs::read_to_string(path).map_err(|source| super::SpecError::Read {
+        path: path.into(),
+        source,
+    })?;
+    let doc: Doc = super::parse_as(&text, path)?;
+    validate_edits(&doc.model.edit).map_err(|message| super::SpecError::Invalid {
+        path: path.into(),
+        message,
+    })?;
+    Ok(doc.model.edit)
+}
+
 /// The kinds, as written in files.
 pub const KINDS: [&str; 5] = [
     "remove-muscles",

@@ -150,6 +150,7 @@ fn apply_converts_units_and_logs_what_went() {
     );
 }
 
+#[cfg(feature = "ipopt")]
 #[test]
 fn walking_bounds_on_a_welded_coordinate_name_the_edit() {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("problems/gait2d/predict.toml");
