@@ -101,15 +101,29 @@ fn check_weld(label: &str, m: &Model, coord: &str, value: f64) {
     let (_, r) = moment_arms(m, &q);
     let (_, rw) = moment_arms(&w, &qr);
     for k in 0..m.nm() {
-        close(d.lengths[k], dw.lengths[k], 1e-12, &format!("{what}: length {k}"));
-        close(d.speeds[k], dw.speeds[k], 1e-10, &format!("{what}: speed {k}"));
+        close(
+            d.lengths[k],
+            dw.lengths[k],
+            1e-12,
+            &format!("{what}: length {k}"),
+        );
+        close(
+            d.speeds[k],
+            dw.speeds[k],
+            1e-10,
+            &format!("{what}: speed {k}"),
+        );
         for (j, &i) in keep.iter().enumerate() {
             let (x, y) = (r[k * m.nq() + i], rw[k * w.nq() + j]);
             close(x, y, 1e-10, &format!("{what}: moment arm {k},{i}"));
         }
     }
     // Actuators (those on the welded coordinate are gone) and soft limits.
-    let u: Vec<f64> = m.actuators.iter().map(|x| 0.3 + x.coordinate as f64).collect();
+    let u: Vec<f64> = m
+        .actuators
+        .iter()
+        .map(|x| 0.3 + x.coordinate as f64)
+        .collect();
     let uw: Vec<f64> = w
         .actuators
         .iter()
@@ -119,7 +133,12 @@ fn check_weld(label: &str, m: &Model, coord: &str, value: f64) {
     m.add_actuator_and_limit_forces(&q, &v, &u, &mut t);
     w.add_actuator_and_limit_forces(&qr, &vr, &uw, &mut tw);
     for (j, &i) in keep.iter().enumerate() {
-        close(t[i], tw[j], 1e-12, &format!("{what}: actuator+limit tau[{i}]"));
+        close(
+            t[i],
+            tw[j],
+            1e-12,
+            &format!("{what}: actuator+limit tau[{i}]"),
+        );
     }
     // The edited model survives the model-file writer.
     let text = sinew::model::file::to_toml(&w, "welded").unwrap();
@@ -127,7 +146,12 @@ fn check_weld(label: &str, m: &Model, coord: &str, value: f64) {
     let mut db = back.create_data::<f64>();
     back.muscle_lengths(&mut db, &qr);
     for k in 0..m.nm() {
-        close(db.lengths[k], dw.lengths[k], 1e-12, &format!("{what}: reloaded length {k}"));
+        close(
+            db.lengths[k],
+            dw.lengths[k],
+            1e-12,
+            &format!("{what}: reloaded length {k}"),
+        );
     }
 }
 
@@ -160,7 +184,10 @@ fn weld_notes_and_errors_name_the_item() {
     .apply(&mut w.clone())
     .unwrap_err()
     .to_string();
-    assert!(e.contains("'kne_angle_r'") && e.contains("did you mean 'knee_angle_r'"), "{e}");
+    assert!(
+        e.contains("'kne_angle_r'") && e.contains("did you mean 'knee_angle_r'"),
+        "{e}"
+    );
     let e = ModelEdit::WeldCoordinate {
         coordinate: "knee_angle_r".into(),
         value: Some(30.0),
@@ -168,7 +195,10 @@ fn weld_notes_and_errors_name_the_item() {
     .apply(&mut w.clone())
     .unwrap_err()
     .to_string();
-    assert!(e.contains("knee_r") && e.contains("outside its range"), "{e}");
+    assert!(
+        e.contains("knee_r") && e.contains("outside its range"),
+        "{e}"
+    );
 }
 
 /// Σ_j r_ij F_i over the muscles: the generalised muscle forces.
@@ -207,7 +237,11 @@ fn removing_a_muscle_removes_exactly_its_moment_arm_contribution() {
             },
         );
         assert_eq!(left.nm(), m.nm() - 9, "{label}");
-        assert!(left.muscles.muscles.iter().all(|x| x.name().ends_with("_r")));
+        assert!(left
+            .muscles
+            .muscles
+            .iter()
+            .all(|x| x.name().ends_with("_r")));
     }
 }
 
@@ -222,8 +256,14 @@ fn muscle_selection_errors() {
         .unwrap_err()
     };
     let e = remove(&["tib_ant"]).to_string();
-    assert_eq!(e, "the model has no muscle named 'tib_ant' (did you mean 'tib_ant_r'?)");
-    assert!(matches!(remove(&["soleus_r", "quad*"]), EditError::NoMatch { .. }));
+    assert_eq!(
+        e,
+        "the model has no muscle named 'tib_ant' (did you mean 'tib_ant_r'?)"
+    );
+    assert!(matches!(
+        remove(&["soleus_r", "quad*"]),
+        EditError::NoMatch { .. }
+    ));
 }
 
 #[test]
@@ -250,7 +290,12 @@ fn a_reserve_adds_u_times_optimal_force_to_its_coordinate() {
             let ic = w.coordinate_index(c).unwrap();
             for j in 0..w.nv() {
                 let want = if j == ic { 0.6 * 250.0 } else { 0.0 };
-                close(t1[j] - t0[j], want, 1e-12, &format!("{label}: {name} tau[{j}]"));
+                close(
+                    t1[j] - t0[j],
+                    want,
+                    1e-12,
+                    &format!("{label}: {name} tau[{j}]"),
+                );
             }
         }
         let skip = edited(
@@ -262,19 +307,31 @@ fn a_reserve_adds_u_times_optimal_force_to_its_coordinate() {
             }),
         );
         let names: Vec<&str> = skip.actuators.iter().map(|a| a.name.as_str()).collect();
-        assert!(names.contains(&"reserve_jointset_knee_r_knee_angle_r"), "{names:?}");
-        assert!(!names.iter().any(|n| n.contains("lumbar") && n.starts_with("reserve")));
+        assert!(
+            names.contains(&"reserve_jointset_knee_r_knee_angle_r"),
+            "{names:?}"
+        );
+        assert!(!names
+            .iter()
+            .any(|n| n.contains("lumbar") && n.starts_with("reserve")));
         let again = ModelEdit::AddReserves(Reserves::new(Selection::names(&["knee_angle_r"]), 1.0));
         let mut twice = edited(&m, again.clone());
         let e = again.apply(&mut twice).unwrap_err();
-        assert!(e.to_string().contains("'reserve_knee_angle_r' already exists"), "{e}");
+        assert!(
+            e.to_string()
+                .contains("'reserve_knee_angle_r' already exists"),
+            "{e}"
+        );
     }
 }
 
 #[test]
 fn replaced_muscles_keep_the_key_points_of_both_curve_families() {
     for (label, m) in models() {
-        let th = edited(&m, ModelEdit::ReplaceMuscles(MuscleReplacement::to(MuscleModelKind::Thelen)));
+        let th = edited(
+            &m,
+            ModelEdit::ReplaceMuscles(MuscleReplacement::to(MuscleModelKind::Thelen)),
+        );
         for (a, b) in m.muscles.muscles.iter().zip(&th.muscles.muscles) {
             let (CurveModel::DeGrooteFregly2016(dgf), CurveModel::Thelen2003(t)) =
                 (&a.params.curves, &b.params.curves)
@@ -330,7 +387,12 @@ fn rigid_tendon_and_ignored_passive_force_give_the_closed_form_isometric_force()
     let a0 = p.pennation_angle_at_optimal;
     let lmt = p.tendon_slack_length + p.optimal_fiber_length * a0.cos();
     let o = s.rigid(1.0, lmt, 0.0);
-    close(o.tendon_force, p.max_isometric_force * a0.cos(), 1e-9, "rigid F_T");
+    close(
+        o.tendon_force,
+        p.max_isometric_force * a0.cos(),
+        1e-9,
+        "rigid F_T",
+    );
     for (a, b) in m.muscles.muscles.iter().zip(&w.muscles.muscles) {
         assert!(a.name() == "soleus_r" || a == b, "{} changed", a.name());
     }
@@ -343,13 +405,20 @@ fn rigid_tendon_and_ignored_passive_force_give_the_closed_form_isometric_force()
         },
     );
     let s2 = &twice.muscles.muscles[twice.muscle_index("soleus_r").unwrap()];
-    close(s2.rigid(1.0, lmt, 0.0).tendon_force, 2.0 * o.tendon_force, 1e-12, "scaled");
+    close(
+        s2.rigid(1.0, lmt, 0.0).tendon_force,
+        2.0 * o.tendon_force,
+        1e-12,
+        "scaled",
+    );
     // DGF-only options on Thelen curves are refused, naming the muscle.
     let th = MuscleReplacement {
         ignore_passive_fiber_force: Some(true),
         ..MuscleReplacement::to(MuscleModelKind::Thelen)
     };
-    let e = ModelEdit::ReplaceMuscles(th).apply(&mut m.clone()).unwrap_err();
+    let e = ModelEdit::ReplaceMuscles(th)
+        .apply(&mut m.clone())
+        .unwrap_err();
     assert!(e.to_string().starts_with("muscle 'glut_max_r'"), "{e}");
 }
 
@@ -371,9 +440,16 @@ fn model_inspect_applies_the_edits_of_a_problem_file() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["coordinates"].as_array().unwrap().len(), 9);
     let text = v["actuators"].to_string();
-    assert!(text.contains("reserve_ankle_angle_l") && !text.contains("lumbarAct"), "{text}");
+    assert!(
+        text.contains("reserve_ankle_angle_l") && !text.contains("lumbarAct"),
+        "{text}"
+    );
     let bad = std::env::temp_dir().join(format!("sinew-bad-edit-{}.toml", std::process::id()));
-    std::fs::write(&bad, "[model]\n[[model.edit]]\nkind = \"weld\"\ncoordinate = \"lumbr\"\n").unwrap();
+    std::fs::write(
+        &bad,
+        "[model]\n[[model.edit]]\nkind = \"weld\"\ncoordinate = \"lumbr\"\n",
+    )
+    .unwrap();
     let o = run(&bad);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");

@@ -240,7 +240,10 @@ fn model_command(command: ModelCommand) -> ExitCode {
             };
             let mut header = format!("sinew model file converted from {}", input.display());
             if let Some(e) = &edit {
-                header.push_str(&format!(", edited by the [[model.edit]] tables of {}", e.display()));
+                header.push_str(&format!(
+                    ", edited by the [[model.edit]] tables of {}",
+                    e.display()
+                ));
             }
             for w in &m.warnings {
                 header.push_str(&format!("\nimport warning: {}", w.replace('\n', " ")));

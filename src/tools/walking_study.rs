@@ -130,12 +130,13 @@ fn phase(
     let bad = |e: String| invalid(file, e);
     let opts = options(file, spec, &model, log)?;
     let dynamics = walking::dynamics(model.clone(), &feet).map_err(|e| bad(e.to_string()))?;
-    let fwd = model
-        .coordinate_index(&opts.forward)
-        .ok_or_else(|| {
-            let gone = log.gone("coordinate", &opts.forward);
-            bad(format!("walking.forward: no coordinate '{}'{gone}", opts.forward))
-        })?;
+    let fwd = model.coordinate_index(&opts.forward).ok_or_else(|| {
+        let gone = log.gone("coordinate", &opts.forward);
+        bad(format!(
+            "walking.forward: no coordinate '{}'{gone}",
+            opts.forward
+        ))
+    })?;
     let fwd_value = format!("{}/value", dynamics.coordinate_path(fwd));
     let mut goals = Vec::new();
     let mut tables = Vec::new();

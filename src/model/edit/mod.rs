@@ -65,7 +65,9 @@ pub enum EditError {
         pattern: String,
     },
     /// A reserve would get the name of an existing actuator.
-    #[error("actuator '{name}' already exists (skip_existing = true leaves such coordinates alone)")]
+    #[error(
+        "actuator '{name}' already exists (skip_existing = true leaves such coordinates alone)"
+    )]
     DuplicateActuator {
         /// The name.
         name: String,

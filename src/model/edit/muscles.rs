@@ -143,7 +143,8 @@ pub(super) fn replace(model: &Model, r: &MuscleReplacement) -> Result<Model, Edi
         if let Some(b) = r.fiber_damping {
             p.fiber_damping = b;
         }
-        let dgf_only = r.ignore_passive_fiber_force.is_some() || r.active_force_width_scale.is_some();
+        let dgf_only =
+            r.ignore_passive_fiber_force.is_some() || r.active_force_width_scale.is_some();
         match &mut p.curves {
             CurveModel::DeGrooteFregly2016(c) => {
                 if let Some(b) = r.ignore_passive_fiber_force {

@@ -24,12 +24,18 @@ fn glob_matches_stars_and_question_marks() {
         assert_eq!(glob(p, n), want, "{p} ~ {n}");
     }
     let names = ["a_r", "a_l", "b_r"];
-    assert_eq!(Selection::names(&["*_r", "a_r"]).resolve(&names, "muscle"), Ok(vec![0, 2]));
+    assert_eq!(
+        Selection::names(&["*_r", "a_r"]).resolve(&names, "muscle"),
+        Ok(vec![0, 2])
+    );
     assert_eq!(Selection::All.resolve(&names, "muscle"), Ok(vec![0, 1, 2]));
 }
 
 fn gait2d() -> Model {
-    let p = concat!(env!("CARGO_MANIFEST_DIR"), "/problems/gait2d/gait2d.model.toml");
+    let p = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/problems/gait2d/gait2d.model.toml"
+    );
     crate::model::file::load(p).unwrap()
 }
 
@@ -57,7 +63,12 @@ fn same_after_weld(m: &Model, coord: &str, value: f64) -> Model {
     let (l, r) = lengths_and_arms(m, &q);
     let (lw, rw) = lengths_and_arms(&w, &qr);
     for k in 0..m.nm() {
-        assert!((l[k] - lw[k]).abs() < 1e-13, "length {k}: {} vs {}", l[k], lw[k]);
+        assert!(
+            (l[k] - lw[k]).abs() < 1e-13,
+            "length {k}: {} vs {}",
+            l[k],
+            lw[k]
+        );
         let kept = (0..m.nq()).filter(|&i| i != iw);
         for (j, i) in kept.enumerate() {
             let (a, b) = (r[k * m.nq() + i], rw[k * w.nq() + j]);
@@ -116,7 +127,10 @@ fn weld_turns_moving_and_conditional_points_into_fixed_ones() {
             function,
         })),
     };
-    points.insert(1, moving([lin(0.01, 0.02), lin(-0.02, -0.1), Function::Constant(0.0)]));
+    points.insert(
+        1,
+        moving([lin(0.01, 0.02), lin(-0.02, -0.1), Function::Constant(0.0)]),
+    );
     points.insert(
         1,
         PathPoint::Conditional {
@@ -131,7 +145,10 @@ fn weld_turns_moving_and_conditional_points_into_fixed_ones() {
         let MusclePath::Points(p) = &w.paths[4] else {
             panic!("point path");
         };
-        assert!(p.points.iter().all(|x| matches!(x, PathPoint::Fixed { .. })));
+        assert!(p
+            .points
+            .iter()
+            .all(|x| matches!(x, PathPoint::Fixed { .. })));
         let n = if conditional_kept { 2 } else { 1 };
         assert_eq!(p.points.len(), points_len(&m, 4) - 2 + n, "value {value}");
     }

@@ -80,7 +80,11 @@ pub(super) fn weld(
 fn remap_path(p: &MusclePath, map: &WeldMap) -> MusclePath {
     match p {
         MusclePath::Points(pp) => MusclePath::Points(PointPath {
-            points: pp.points.iter().filter_map(|x| remap_point(x, map)).collect(),
+            points: pp
+                .points
+                .iter()
+                .filter_map(|x| remap_point(x, map))
+                .collect(),
         }),
         MusclePath::Polynomial(poly) => MusclePath::Polynomial(substitute(poly, map)),
     }
@@ -137,11 +141,7 @@ fn remap_point(p: &PathPoint, map: &WeldMap) -> Option<PathPoint> {
 /// The polynomial with the welded coordinate replaced by its value.
 fn substitute(p: &PolynomialPath, map: &WeldMap) -> PolynomialPath {
     let w = p.coordinates.iter().position(|&c| c == map.q_welded);
-    let coordinates: Vec<usize> = p
-        .coordinates
-        .iter()
-        .filter_map(|&c| map.q[c])
-        .collect();
+    let coordinates: Vec<usize> = p.coordinates.iter().filter_map(|&c| map.q[c]).collect();
     let Some(w) = w else {
         return PolynomialPath {
             coordinates,

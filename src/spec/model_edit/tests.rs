@@ -3,7 +3,7 @@ use crate::spec::{parse_walking, SpecError};
 use std::path::{Path, PathBuf};
 
 fn predict_with(edits: &str) -> String {
-    let src = include_str!("../../problems/gait2d/predict.toml");
+    let src = include_str!("../../../problems/gait2d/predict.toml");
     let anchor = "file = \"gait2d.model.toml\"\n";
     assert!(src.contains(anchor));
     src.replace(anchor, &format!("{anchor}{edits}"))
@@ -29,7 +29,10 @@ const WELD: &str = "[[model.edit]]\nkind = \"weld\"\ncoordinate = \"lumbar\"\n";
 #[test]
 fn parse_errors_point_at_the_edit_and_key() {
     let (t, line, col, m) = parse_error(&format!("{WELD}[[model.edit]]\nkind = \"wled\"\n"));
-    assert_eq!(m, "unknown kind 'wled' in [[model.edit]] #2 (did you mean 'weld'?)");
+    assert_eq!(
+        m,
+        "unknown kind 'wled' in [[model.edit]] #2 (did you mean 'weld'?)"
+    );
     assert_eq!((line, col), (line_of(&t, "kind = \"wled\""), 1));
     let (t, line, _, m) = parse_error(&format!(
         "{WELD}[[model.edit]]\nkind = \"weld\"\n  coordinat = \"x\"\n"
@@ -46,10 +49,16 @@ fn parse_errors_point_at_the_edit_and_key() {
     );
     assert_eq!(line, line_of(&t, "unit = \"degree\""));
     let (t, line, _, m) = parse_error("[[model.edit]]\nkind = \"remove-muscles\"\nmuscles = 3\n");
-    assert!(m.starts_with("[[model.edit]] #1 muscles: a name, a pattern"), "{m}");
+    assert!(
+        m.starts_with("[[model.edit]] #1 muscles: a name, a pattern"),
+        "{m}"
+    );
     assert_eq!(line, line_of(&t, "muscles = 3"));
     let (_, _, _, m) = parse_error("[[model.edit]]\ncoordinate = \"lumbar\"\n");
-    assert!(m.starts_with("[[model.edit]] #1: missing key 'kind'"), "{m}");
+    assert!(
+        m.starts_with("[[model.edit]] #1: missing key 'kind'"),
+        "{m}"
+    );
     let (_, _, _, m) = parse_error("[[model.edit]]\nkind = \"scale-max-isometric-force\"\n");
     assert!(m.contains("missing field `factor`"), "{m}");
 }
@@ -89,15 +98,32 @@ fn every_kind_parses_with_its_defaults() {
 #[test]
 fn validation_names_the_edit_and_key() {
     let cases = [
-        ("kind = \"add-reserves\"\noptimal_force = 0", "model.edit #1 (add-reserves): optimal_force must be a positive number"),
-        ("kind = \"add-reserves\"\ncontrol_bounds = [1, -1]", "model.edit #1 (add-reserves): control_bounds [1, -1]: lower > upper"),
-        ("kind = \"scale-max-isometric-force\"\nfactor = -2", "model.edit #1 (scale-max-isometric-force): factor must be"),
-        ("kind = \"replace-muscles\"\nactive_force_width_scale = 0.5", "active_force_width_scale must be ≥ 1"),
-        ("kind = \"remove-muscles\"\nmuscles = []", "model.edit #1 (remove-muscles): muscles: give names"),
+        (
+            "kind = \"add-reserves\"\noptimal_force = 0",
+            "model.edit #1 (add-reserves): optimal_force must be a positive number",
+        ),
+        (
+            "kind = \"add-reserves\"\ncontrol_bounds = [1, -1]",
+            "model.edit #1 (add-reserves): control_bounds [1, -1]: lower > upper",
+        ),
+        (
+            "kind = \"scale-max-isometric-force\"\nfactor = -2",
+            "model.edit #1 (scale-max-isometric-force): factor must be",
+        ),
+        (
+            "kind = \"replace-muscles\"\nactive_force_width_scale = 0.5",
+            "active_force_width_scale must be ≥ 1",
+        ),
+        (
+            "kind = \"remove-muscles\"\nmuscles = []",
+            "model.edit #1 (remove-muscles): muscles: give names",
+        ),
     ];
     for (body, want) in cases {
         let t = predict_with(&format!("[[model.edit]]\n{body}\n"));
-        let e = parse_walking(&t, Path::new("p.toml")).unwrap_err().to_string();
+        let e = parse_walking(&t, Path::new("p.toml"))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains(want), "{body}: wanted '{want}' in {e}");
     }
 }
@@ -136,13 +162,26 @@ fn apply_converts_units_and_logs_what_went() {
     let (p0, p1) = (d0.skeleton.body_pose(b).p, d1.skeleton.body_pose(b).p);
     assert!((p0 - p1).norm() < 1e-12, "{p0} vs {p1}");
     assert_eq!(m.nm(), 9);
-    assert_eq!(log.gone("coordinate", "lumbar"), " (removed by model.edit #2 (weld))");
-    assert_eq!(log.gone("muscle", "soleus_l"), " (removed by model.edit #3 (remove-muscles))");
+    assert_eq!(
+        log.gone("coordinate", "lumbar"),
+        " (removed by model.edit #2 (weld))"
+    );
+    assert_eq!(
+        log.gone("muscle", "soleus_l"),
+        " (removed by model.edit #3 (remove-muscles))"
+    );
     assert_eq!(log.gone("coordinate", "hip_flexion_r"), "");
-    assert!(log.notes.iter().any(|n| n.starts_with("model.edit #2 (weld): actuator 'lumbarAct'")));
+    assert!(log
+        .notes
+        .iter()
+        .any(|n| n.starts_with("model.edit #2 (weld): actuator 'lumbarAct'")));
     let bad = |text: &str| apply_edits(&mut gait2d(), &edits(text)).unwrap_err();
-    let e = bad("[[edit]]\nkind = \"weld\"\ncoordinate = \"pelvis_tx\"\nvalue = 1\nunit = \"deg\"\n");
-    assert!(e.starts_with("model.edit #1 (weld): unit \"deg\" does not fit a translational"), "{e}");
+    let e =
+        bad("[[edit]]\nkind = \"weld\"\ncoordinate = \"pelvis_tx\"\nvalue = 1\nunit = \"deg\"\n");
+    assert!(
+        e.starts_with("model.edit #1 (weld): unit \"deg\" does not fit a translational"),
+        "{e}"
+    );
     let e = bad("[[edit]]\nkind = \"remove-muscles\"\nmuscles = \"soleus\"\n");
     assert_eq!(
         e,
@@ -155,9 +194,13 @@ fn apply_converts_units_and_logs_what_went() {
 fn walking_bounds_on_a_welded_coordinate_name_the_edit() {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("problems/gait2d/predict.toml");
     let w = parse_walking(&predict_with(WELD), &dir).unwrap();
-    let e = crate::tools::walking_study::check(&dir, &w).unwrap_err().to_string();
+    let e = crate::tools::walking_study::check(&dir, &w)
+        .unwrap_err()
+        .to_string();
     assert!(
-        e.contains("bounds #4: the model has no coordinate 'lumbar' (removed by model.edit #1 (weld))"),
+        e.contains(
+            "bounds #4: the model has no coordinate 'lumbar' (removed by model.edit #1 (weld))"
+        ),
         "{e}"
     );
 }

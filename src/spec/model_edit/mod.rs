@@ -44,7 +44,10 @@ use serde::{Deserialize, Serialize};
 
 /// A name, a pattern, `"all"`, or a list of names and patterns.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(untagged, expecting = "a name, a pattern, \"all\", or a list of names and patterns")]
+#[serde(
+    untagged,
+    expecting = "a name, a pattern, \"all\", or a list of names and patterns"
+)]
 pub enum Names {
     /// One name or pattern; `"all"` selects everything.
     One(String),
@@ -224,9 +227,9 @@ impl ModelEditSpec {
             } => {
                 positive("optimal_force", *optimal_force)?;
                 match control_bounds {
-                    Some([lo, hi]) if lo.is_nan() || hi.is_nan() || lo > hi => Err(format!(
-                        "control_bounds [{lo}, {hi}]: lower > upper"
-                    )),
+                    Some([lo, hi]) if lo.is_nan() || hi.is_nan() || lo > hi => {
+                        Err(format!("control_bounds [{lo}, {hi}]: lower > upper"))
+                    }
                     _ => Ok(()),
                 }
             }
@@ -344,163 +347,16 @@ pub fn validate_edits(edits: &[ModelEditSpec]) -> Result<(), String> {
     Ok(())
 }
 
-fn key(k: usize, e: &ModelEditSpec) -> String {
+pub(crate) fn key(k: usize, e: &ModelEditSpec) -> String {
     format!("model.edit #{} ({})", k + 1, e.kind())
 }
 
-/// What the edits did: notes, and which coordinates and muscles they took away (by whom).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct EditLog {
-    /// Side effects worth printing, prefixed by the edit's key.
-    pub notes: Vec<String>,
-    /// `(what, name, key)`: "coordinate"/"muscle"/"actuator", its name, the edit that removed it.
-    pub removed: Vec<(&'static str, String, String)>,
-}
+mod apply;
+mod files;
 
-impl EditLog {
-    /// " (welded by model.edit #2 (weld))"-style hint for an item that an edit removed, or "".
-    pub fn gone(&self, what: &str, name: &str) -> String {
-        self.removed
-            .iter()
-            .find(|(w, n, _)| *w == what && n == name)
-            .map_or(String::new(), |(_, _, k)| format!(" (removed by {k})"))
-    }
-}
-
-/// Apply `edits` in order; errors are `model.edit #k (kind): ...`. On error `model` holds
-/// the edits before the failing one.
-pub fn apply_edits(model: &mut Model, edits: &[ModelEditSpec]) -> Result<EditLog, String> {
-    let mut log = EditLog::default();
-    for (k, spec) in edits.iter().enumerate() {
-        let key = key(k, spec);
-        let edit = spec.to_edit(model).map_err(|m| format!("{key}: {m}"))?;
-        let before = names(model);
-        let notes = edit.apply(model).map_err(|e| format!("{key}: {e}"))?;
-        let after = names(model);
-        for (what, old) in before {
-            if !after.iter().any(|(w, n)| *w == what && *n == old) {
-                log.removed.push((what, old, key.clone()));
-            }
-        }
-        log.notes
-            .extend(notes.into_iter().map(|n| format!("{key}: {n}")));
-    }
-    Ok(log)
-}
-
-fn names(m: &Model) -> Vec<(&'static str, String)> {
-    let c = m.skeleton.coordinates().iter().map(|c| ("coordinate", c.name.clone()));
-    let mu = m.muscles.muscles.iter().map(|x| ("muscle", x.name().to_string()));
-    let a = m.actuators.iter().map(|a| ("actuator", a.name.clone()));
-    c.chain(mu).chain(a).collect()
-}
-
-/// The `[[model.edit]]` tables of a file: a problem file, or a file holding only such tables
-/// (other keys are ignored), validated. For `sinew model inspect|eval|convert --edit`.
-pub fn load_edits(path: &std::path::Path) -> Result<Vec<ModelEditSpec>, super::SpecError> {
-    #[derive(Deserialize)]
-    struct ModelTable {
-        #[serde(default)]
-        edit: Vec<ModelEditSpec>,
-    }
-    #[derive(Deserialize)]
-    struct Doc {
-        model: ModelTable,
-    }
-    let text = std::fs::read_to_string(path).map_err(|source| super::SpecError::Read {
-        path: path.into(),
-        source,
-    })?;
-    let doc: Doc = super::parse_as(&text, path)?;
-    validate_edits(&doc.model.edit).map_err(|message| super::SpecError::Invalid {
-        path: path.into(),
-        message,
-    })?;
-    Ok(doc.model.edit)
-}
-
-/// The kinds, as written in files.
-pub const KINDS: [&str; 5] = [
-    "remove-muscles",
-    "add-reserves",
-    "weld",
-    "replace-muscles",
-    "scale-max-isometric-force",
-];
-
-/// Position and message of the first `[[model.edit]]` table of `text` that does not
-/// deserialize, or `None` (the error is elsewhere, or edits are written inline). serde loses
-/// positions inside internally tagged enums, so each table is tried on its own and the
-/// offending key is found in the text: unknown keys and kinds get "did you mean", wrong
-/// values name their key.
-pub(crate) fn locate_error(text: &str) -> Option<(usize, usize, String)> {
-    let doc: toml::Table = toml::from_str(text).ok()?;
-    let edits = doc.get("model")?.get("edit")?.as_array()?;
-    let (k, table, err) = edits.iter().enumerate().find_map(|(k, v)| {
-        let t = v.as_table()?;
-        let e = v.clone().try_into::<ModelEditSpec>().err()?;
-        Some((k, t, e.message().to_string()))
-    })?;
-    let lines = table_lines(text, k)?;
-    let name = format!("[[model.edit]] #{}", k + 1);
-    let at = |key: &str| {
-        lines
-            .iter()
-            .find(|(_, l)| l.split('=').next().is_some_and(|x| x.trim() == key))
-            .map_or((lines[0].0, 1), |(n, l)| (*n, l.len() - l.trim_start().len() + 1))
-    };
-    if let Some(m) = super::diagnostics::unknown_key(&err, &name) {
-        let key = err.split('`').nth(1).unwrap_or("");
-        let (line, col) = at(key);
-        return Some((line, col, m));
-    }
-    let kind = table.get("kind").and_then(|v| v.as_str());
-    if err.starts_with("unknown variant") && kind.is_some_and(|k| !KINDS.contains(&k)) {
-        let kind = kind.unwrap_or("");
-        let hint = crate::model::edit::did_you_mean(kind, &KINDS);
-        let hint = if hint.is_empty() {
-            format!(" (expected one of: {})", KINDS.join(", "))
-        } else {
-            hint
-        };
-        let (line, col) = at("kind");
-        return Some((line, col, format!("unknown kind '{kind}' in {name}{hint}")));
-    }
-    if err == "missing field `kind`" {
-        let m = format!("{name}: missing key 'kind' (one of: {})", KINDS.join(", "));
-        return Some((lines[0].0, 1, m));
-    }
-    let culprit = table.keys().filter(|k| *k != "kind").find(|key| {
-        let mut t = table.clone();
-        t.remove(*key);
-        match toml::Value::Table(t).try_into::<ModelEditSpec>() {
-            Ok(_) => true,
-            Err(e) => e.message() == format!("missing field `{key}`"),
-        }
-    });
-    let (line, col) = culprit.map_or((lines[0].0, 1), |key| at(key));
-    let prefix = culprit.map_or(name.clone(), |key| format!("{name} {key}"));
-    Some((line, col, format!("{prefix}: {err}")))
-}
-
-/// `(1-based line, text)` of the `k`-th `[[model.edit]]` table: its header and the lines up
-/// to the next header.
-fn table_lines(text: &str, k: usize) -> Option<Vec<(usize, &str)>> {
-    let header = |l: &str| {
-        let t: String = l.chars().filter(|c| !c.is_whitespace()).collect();
-        t.starts_with("[[model.edit]]")
-    };
-    let start = text.lines().enumerate().filter(|(_, l)| header(l)).nth(k)?.0;
-    let body = text.lines().enumerate().skip(start + 1);
-    let rest = body.take_while(|(_, l)| !l.trim_start().starts_with('['));
-    Some(
-        std::iter::once((start, text.lines().nth(start)?))
-            .chain(rest)
-            .map(|(n, l)| (n + 1, l))
-            .collect(),
-    )
-}
+pub use apply::{apply_edits, EditLog};
+pub(crate) use files::locate_error;
+pub use files::{load_edits, KINDS};
 
 #[cfg(test)]
-#[path = "model_edit_tests.rs"]
 mod tests;
