@@ -115,6 +115,11 @@ fn walking_file_errors_name_the_item() {
             "[[model.edit]]\nkind = \"weld\"\ncoordinate = \"lumbar\"\n[walking]",
             "bounds #4: the model has no coordinate 'lumbar' (removed by model.edit #1 (weld))",
         ),
+        (
+            "[walking]",
+            "[[model.edit]]\nkind = \"remove-muscles\"\nmuscles = \"tib_ant_r\"\n[walking]",
+            "walking symmetry: muscle 'tib_ant_l' has no mirror 'tib_ant_r' (removed by model.edit #1 (remove-muscles))",
+        ),
     ];
     for (from, to, want) in cases {
         assert!(src.contains(from), "{from}");

@@ -113,6 +113,33 @@ fn options(
     Ok(opts)
 }
 
+/// Left/right symmetry needs the mirror (`_r` ↔ `_l`) of every coordinate, muscle and
+/// actuator; say which is missing and which `[[model.edit]]` removed it.
+fn check_mirrors(model: &Model, log: &EditLog) -> Result<(), String> {
+    let coords = model
+        .skeleton
+        .coordinates()
+        .iter()
+        .map(|c| ("coordinate", &c.name));
+    let muscles = model
+        .muscles
+        .muscles
+        .iter()
+        .map(|m| ("muscle", &m.params.name));
+    let actuators = model.actuators.iter().map(|a| ("actuator", &a.name));
+    let all: Vec<(&str, &String)> = coords.chain(muscles).chain(actuators).collect();
+    for (what, name) in &all {
+        let m = walking::mirror(name);
+        if m != **name && !all.iter().any(|(w, n)| w == what && **n == m) {
+            return Err(format!(
+                "walking symmetry: {what} '{name}' has no mirror '{m}'{}",
+                log.gone(what, &m)
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Tracked tables by output name (`reference`, `grf_reference`).
 type Tables = Vec<(&'static str, Trajectory)>;
 
@@ -128,6 +155,7 @@ fn phase(
         left: spec.walking.left_foot.clone(),
     };
     let bad = |e: String| invalid(file, e);
+    check_mirrors(&model, log).map_err(bad)?;
     let opts = options(file, spec, &model, log)?;
     let dynamics = walking::dynamics(model.clone(), &feet).map_err(|e| bad(e.to_string()))?;
     let fwd = model.coordinate_index(&opts.forward).ok_or_else(|| {
