@@ -120,6 +120,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Check { file, set } if is_walking(&file) => check_walking(&file, &set),
+        Command::Check { file, set } if is_analysis(&file) => check_analysis(&file, &set),
         Command::Check { file, set } => match sinew::spec::load_with(&file, &set) {
             Ok((p, _)) => {
                 println!("{}: ok ({})", file.display(), p.name);
@@ -378,6 +379,9 @@ fn solve(file: &Path, out: Option<PathBuf>, set: &[Override]) -> ExitCode {
     if is_walking(file) {
         return solve_walking(file, out, set);
     }
+    if is_analysis(file) {
+        return solve_analysis(file, out, set);
+    }
     let (problem, text) = match sinew::spec::load_with(file, set) {
         Ok(p) => p,
         Err(e) => return fail(2, &e),
@@ -414,7 +418,7 @@ fn finish(
     if out.join("summary.json").is_file() {
         annotate_summary(out, file, set, text);
     }
-    if out.is_dir() {
+    if out.is_dir() && !plots_disabled(text) {
         let _ = plot(out, false);
     }
     match result {
@@ -476,4 +480,53 @@ fn check_walking(_file: &Path, _set: &[Override]) -> ExitCode {
         2,
         &"walking studies (track/predict) need Ipopt; this sinew was built without it",
     )
+}
+
+/// Whether the problem text says `[output] plots = false`.
+fn plots_disabled(text: &str) -> bool {
+    let doc: toml::Table = text.parse().unwrap_or_default();
+    doc.get("output")
+        .and_then(|o| o.get("plots"))
+        .and_then(|p| p.as_bool())
+        == Some(false)
+}
+
+/// Whether `file` is an analysis (`[study] kind = "inverse-dynamics" | "static-optimization"`).
+fn is_analysis(file: &Path) -> bool {
+    let source = std::fs::read_to_string(file).unwrap_or_default();
+    matches!(
+        sinew::spec::study_kind(&source).as_deref(),
+        Some("inverse-dynamics" | "static-optimization")
+    )
+}
+
+fn check_analysis(file: &Path, set: &[Override]) -> ExitCode {
+    let r = sinew::spec::load_analysis_with(file, set)
+        .map_err(sinew::Error::from)
+        .and_then(|(spec, _)| sinew::tools::analysis::check(file, &spec).map(|()| spec));
+    match r {
+        Ok(spec) => {
+            println!("{}: ok ({})", file.display(), spec.name);
+            ExitCode::SUCCESS
+        }
+        Err(e) => fail(2, &e),
+    }
+}
+
+/// Exit 0 when every frame is solved, 3 when some are not (all files written, those frames
+/// marked), 2 for bad input.
+fn solve_analysis(file: &Path, out: Option<PathBuf>, set: &[Override]) -> ExitCode {
+    let (spec, text) = match sinew::spec::load_analysis_with(file, set) {
+        Ok(p) => p,
+        Err(e) => return fail(2, &e),
+    };
+    let out = out.unwrap_or_else(|| default_run_dir(&spec.name));
+    eprintln!(
+        "sinew: {} {} -> {}",
+        spec.study.kind.as_str(),
+        file.display(),
+        out.display()
+    );
+    let r = sinew::tools::analysis::run(file, &spec, &text, &out);
+    finish(r, &out, file, set, &text)
 }

@@ -28,6 +28,7 @@
 //! tol = 1e-8
 //! ```
 
+pub mod analysis;
 mod cost;
 pub(crate) mod diagnostics;
 mod models;
@@ -254,6 +255,30 @@ pub fn load_walking_with(
         source,
     })?;
     overrides::parse_with_by(&text, path, set, parse_walking)
+}
+
+/// Parse and validate an analysis file's text (inverse dynamics, static optimisation;
+/// [`analysis`]).
+pub fn parse_analysis(text: &str, path: &Path) -> Result<analysis::AnalysisFile, SpecError> {
+    let a: analysis::AnalysisFile = parse_as(text, path)?;
+    a.validate().map_err(|message| SpecError::Invalid {
+        path: path.into(),
+        message,
+    })?;
+    Ok(a)
+}
+
+/// Read an analysis file, apply `--set` overrides, parse and validate it; also returns the
+/// resolved document.
+pub fn load_analysis_with(
+    path: &Path,
+    set: &[overrides::Override],
+) -> Result<(analysis::AnalysisFile, String), SpecError> {
+    let text = std::fs::read_to_string(path).map_err(|source| SpecError::Read {
+        path: path.into(),
+        source,
+    })?;
+    overrides::parse_with_by(&text, path, set, parse_analysis)
 }
 
 /// Deserialize `text` as `T`, mapping errors to `file:line:col` messages.

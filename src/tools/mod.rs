@@ -7,6 +7,7 @@
 //! (Ipopt's own log). A failed or stopped solve still writes all of them from its best
 //! iterate; `iterations.csv` is written even when the solve ends in an error.
 
+pub mod analysis;
 pub mod cmc;
 #[cfg(feature = "ipopt")]
 mod collocation;

@@ -78,6 +78,11 @@ fn child_text<'a>(n: roxmltree::Node<'a, 'a>, tag: &str) -> Option<&'a str> {
 
 /// Read an ExternalLoads XML file and its data table.
 pub fn read(path: &Path) -> Result<ExternalLoads, StorageError> {
+    read_with_data(path, None)
+}
+
+/// [`read`], with the data table from `data` instead of the XML's `<datafile>` when given.
+pub fn read_with_data(path: &Path, data: Option<&Path>) -> Result<ExternalLoads, StorageError> {
     let text = std::fs::read_to_string(path).map_err(|source| StorageError::Io {
         path: path.into(),
         source,
@@ -91,10 +96,17 @@ pub fn read(path: &Path) -> Result<ExternalLoads, StorageError> {
         .descendants()
         .find(|n| n.has_tag_name("ExternalLoads"))
         .ok_or_else(|| xml_err(path, None, None, "no <ExternalLoads> element".into()))?;
-    let datafile = child_text(root, "datafile")
-        .filter(|s| !s.is_empty() && *s != "Unassigned")
-        .ok_or_else(|| xml_err(path, Some(&doc), Some(root), "<datafile> is missing".into()))?;
-    let data_file = path.parent().unwrap_or(Path::new(".")).join(datafile);
+    let data_file = match data {
+        Some(d) => d.to_path_buf(),
+        None => {
+            let datafile = child_text(root, "datafile")
+                .filter(|s| !s.is_empty() && *s != "Unassigned")
+                .ok_or_else(|| {
+                    xml_err(path, Some(&doc), Some(root), "<datafile> is missing".into())
+                })?;
+            path.parent().unwrap_or(Path::new(".")).join(datafile)
+        }
+    };
     let data = storage::read(&data_file)?;
     let mut forces = Vec::new();
     for f in root

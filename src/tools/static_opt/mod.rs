@@ -54,6 +54,7 @@ mod build;
 mod diagnose;
 mod fill;
 pub mod forces;
+pub mod frames;
 pub mod kkt;
 mod polish;
 pub mod report;

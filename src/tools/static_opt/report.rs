@@ -106,19 +106,25 @@ fn markdown(runs: &[&TrialResult], s: &[ExponentSummary]) -> String {
 }
 
 /// Write the comparison of `runs` (same muscles, different exponents) into `dir`:
-/// `comparison.md`, `comparison.json`, and each run's tables under the prefix `p<exponent>`.
+/// `comparison.md`, `comparison.json`, and each run's tables under the prefix `p<exponent>`
+/// (reserve cost weights 1).
 pub fn write_comparison(
     runs: &[&TrialResult],
     dir: &Path,
 ) -> std::io::Result<Vec<ExponentSummary>> {
+    for r in runs {
+        r.write(dir, &format!("p{}", r.exponent), &vec![1.0; r.reserves.len()])?;
+    }
+    write_report(runs, dir)
+}
+
+/// Write only `comparison.md` and `comparison.json` of `runs` into `dir`.
+pub fn write_report(runs: &[&TrialResult], dir: &Path) -> std::io::Result<Vec<ExponentSummary>> {
     if runs.is_empty() {
         return Ok(Vec::new());
     }
     std::fs::create_dir_all(dir)?;
     let s: Vec<ExponentSummary> = runs.iter().map(|r| summarise(r)).collect();
-    for r in runs {
-        r.write(dir, &format!("p{}", r.exponent))?;
-    }
     let json = serde_json::json!({ "muscles": runs[0].muscles, "runs": s });
     let json = serde_json::to_string_pretty(&json).map_err(std::io::Error::other)?;
     crate::trajectory::write_atomic(&dir.join("comparison.json"), json.as_bytes())?;

@@ -225,9 +225,32 @@ impl TrialResult {
         )
     }
 
+    /// Per frame: the reserves' share of the cost `Σᵣ wᵣ|cᵣ|ᵖ` (from the controls), the
+    /// largest |reserve output| F°|c| and the reserve producing it (`""` if none).
+    pub fn reserve_usage(&self, weights: &[f64]) -> Vec<(f64, f64, &str)> {
+        let p = self.exponent;
+        (0..self.time.len())
+            .map(|k| {
+                let cost = self.controls[k]
+                    .iter()
+                    .zip(weights)
+                    .map(|(c, w)| w * c.abs().powf(p))
+                    .sum::<f64>();
+                let (mut peak, mut name) = (0.0, "");
+                for (r, f) in self.reserve_forces[k].iter().enumerate() {
+                    if f.abs() > peak {
+                        (peak, name) = (f.abs(), self.reserves[r].as_str());
+                    }
+                }
+                (cost, peak, name)
+            })
+            .collect()
+    }
+
     /// Write `<prefix>_StaticOptimization_activation.sto`, `..._force.sto` and
-    /// `<prefix>_frames.csv` (time, status, cost, KKT, iterations) into `dir`.
-    pub fn write(&self, dir: &Path, prefix: &str) -> std::io::Result<()> {
+    /// `<prefix>_frames.csv` (time, status, cost, reserve cost, peak |reserve output| and its
+    /// reserve, KKT, iterations) into `dir`; `reserve_weights` are the reserves' cost weights.
+    pub fn write(&self, dir: &Path, prefix: &str, reserve_weights: &[f64]) -> std::io::Result<()> {
         std::fs::create_dir_all(dir)?;
         let act = self.activation_table().to_sto("Static Optimization");
         write_atomic(
@@ -239,13 +262,18 @@ impl TrialResult {
             &dir.join(format!("{prefix}_StaticOptimization_force.sto")),
             frc.as_bytes(),
         )?;
-        let mut csv = String::from("time,status,cost,kkt,iterations\n");
-        for k in 0..self.time.len() {
+        let mut csv = String::from(
+            "time,status,cost,reserve_cost,max_abs_reserve,max_reserve,kkt,iterations\n",
+        );
+        for (k, (rc, peak, name)) in self.reserve_usage(reserve_weights).iter().enumerate() {
             csv.push_str(&format!(
-                "{},{},{:.10e},{:.3e},{}\n",
+                "{},{},{:.10e},{:.10e},{:.6e},{},{:.3e},{}\n",
                 self.time[k],
                 self.status[k].label(),
                 self.cost[k],
+                rc,
+                peak,
+                name,
                 self.kkt[k].max_scaled(),
                 self.iterations[k]
             ));

@@ -1,0 +1,177 @@
+//! Frames of a measured trial from a model: per frame, the moment arms `R(q)` (exact, by
+//! forward-mode duals of the path lengths), the rigid-tendon force coefficients `Fᵃ`, `Fᵖ`
+//! from path length and lengthening speed ([`ForceModel`]), τ from inverse dynamics, and the
+//! generalised-force columns of point/torque reserves.
+//!
+//! A point or torque actuator's column is `Jᵀ w` for its unit wrench `w` (ground frame),
+//! computed as `τ_ID(q, 0, 0; no load) − τ_ID(q, 0, 0; w)`: inverse dynamics is affine in the
+//! external wrenches and `τ = … − Jᵀ f_ext`, so the difference is exactly `Jᵀ w`.
+
+use super::forces::{force_coefficients, ForceModel};
+use super::reserves::{ActuatorDef, ActuatorKind};
+use super::trial::FrameData;
+use super::StaticOptError;
+use crate::model::skeleton::spatial::wrench_at_point;
+use crate::model::{Model, ModelData};
+use crate::tools::inverse_dynamics::Kinematics;
+use nalgebra::{Vector3, Vector6};
+use num_dual::Dual64;
+
+/// How the frames are built.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FrameOptions {
+    /// Muscle force form.
+    pub force: ForceModel,
+    /// Keep the passive force Fᵖ (false: OpenSim 4.6 SO's override-actuation convention).
+    pub passive: bool,
+}
+
+/// Check that every body a reserve names exists (before any frame is built).
+pub fn check_actuator_bodies(model: &Model, defs: &[ActuatorDef]) -> Result<(), StaticOptError> {
+    for a in defs {
+        let bodies: Vec<&str> = match &a.kind {
+            ActuatorKind::Coordinate { .. } => vec![],
+            ActuatorKind::Point { body, .. } => vec![body],
+            ActuatorKind::Torque { body_a, body_b, .. } => vec![body_a, body_b],
+        };
+        for b in bodies {
+            if model.body_index(b).is_none() {
+                return Err(StaticOptError::Invalid(format!(
+                    "reserve '{}': the model has no body '{b}'",
+                    a.name
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn body(model: &Model, b: &str) -> usize {
+    model.body_index(b).expect("checked by check_actuator_bodies")
+}
+
+/// The unit wrench of a point/torque actuator in ground, per body (forward kinematics at q
+/// must be in `d`).
+fn unit_wrench(model: &Model, d: &ModelData<f64>, def: &ActuatorDef, w: &mut [Vector6<f64>]) {
+    let pose = |b: usize| *d.skeleton.body_pose(b);
+    let dir = |v: [f64; 3], global: bool, b: usize| {
+        let v = Vector3::from(v);
+        if global {
+            v
+        } else {
+            pose(b).r * v
+        }
+    };
+    match &def.kind {
+        ActuatorKind::Point {
+            body: name,
+            point,
+            point_is_global,
+            direction,
+            force_is_global,
+        } => {
+            let b = body(model, name);
+            let p = Vector3::from(*point);
+            let p = if *point_is_global { p } else { pose(b).apply(&p) };
+            w[b] = wrench_at_point(&dir(*direction, *force_is_global, b), &p);
+        }
+        ActuatorKind::Torque {
+            body_a,
+            body_b,
+            axis,
+            torque_is_global,
+        } => {
+            let (a, b) = (body(model, body_a), body(model, body_b));
+            let m = dir(*axis, *torque_is_global, a);
+            w[a] += Vector6::new(m.x, m.y, m.z, 0.0, 0.0, 0.0);
+            w[b] -= Vector6::new(m.x, m.y, m.z, 0.0, 0.0, 0.0);
+        }
+        ActuatorKind::Coordinate { .. } => {}
+    }
+}
+
+/// Append the generalised force per unit control of every actuator of `defs` at `q` to
+/// `out` (zeros for coordinate actuators: their action is structural).
+pub fn reserve_columns(
+    model: &Model,
+    d: &mut ModelData<f64>,
+    defs: &[ActuatorDef],
+    q: &[f64],
+    out: &mut Vec<f64>,
+) {
+    let nv = model.nv();
+    let zeros = vec![0.0; nv];
+    d.f_ext.iter_mut().for_each(|f| *f = Vector6::zeros());
+    model.inverse_dynamics_with_loads(d, q, &zeros, &zeros);
+    let base = d.tau.clone();
+    let mut w = vec![Vector6::zeros(); d.f_ext.len()];
+    for def in defs {
+        if matches!(def.kind, ActuatorKind::Coordinate { .. }) {
+            out.extend_from_slice(&zeros);
+            continue;
+        }
+        w.iter_mut().for_each(|x| *x = Vector6::zeros());
+        unit_wrench(model, d, def, &mut w);
+        d.f_ext.copy_from_slice(&w);
+        model.inverse_dynamics_with_loads(d, q, &zeros, &zeros);
+        out.extend(base.iter().zip(&d.tau).map(|(a, b)| a - b));
+        // forward kinematics at q is unchanged by the loads: the next pose read stays valid
+    }
+}
+
+/// One frame per kinematics row: moment arms, force coefficients, `tau[k]` and reserve
+/// columns (when any reserve is a point/torque actuator).
+pub fn build_frames(
+    model: &Model,
+    kin: &Kinematics,
+    tau: &[Vec<f64>],
+    defs: &[ActuatorDef],
+    opts: FrameOptions,
+) -> Result<Vec<FrameData>, StaticOptError> {
+    check_actuator_bodies(model, defs)?;
+    if tau.len() != kin.time.len() {
+        return Err(StaticOptError::Invalid(format!(
+            "{} rows of generalised forces for {} frames",
+            tau.len(),
+            kin.time.len()
+        )));
+    }
+    let (nq, nm) = (model.nq(), model.nm());
+    let per_frame = defs
+        .iter()
+        .any(|a| !matches!(a.kind, ActuatorKind::Coordinate { .. }));
+    let mut d = model.create_data::<f64>();
+    let mut dd = model.create_data::<Dual64>();
+    let mut lengths = vec![0.0; nm];
+    let mut frames = Vec::with_capacity(kin.time.len());
+    for k in 0..kin.time.len() {
+        let mut f = FrameData {
+            time: kin.time[k],
+            tau: tau[k].clone(),
+            moment_arms: vec![0.0; nq * nm],
+            active_force: vec![0.0; nm],
+            passive_force: vec![0.0; nm],
+            reserve_columns: None,
+        };
+        model.moment_arms(&mut dd, &kin.q[k], &mut lengths, &mut f.moment_arms);
+        model.muscle_lengths_and_speeds(&mut d, &kin.q[k], &kin.v[k]);
+        force_coefficients(
+            &model.muscles.muscles,
+            opts.force,
+            &d.lengths,
+            &d.speeds,
+            &mut f.active_force,
+            &mut f.passive_force,
+        );
+        if !opts.passive {
+            f.passive_force.iter_mut().for_each(|p| *p = 0.0);
+        }
+        if per_frame {
+            let mut cols = Vec::with_capacity(defs.len() * nq);
+            reserve_columns(model, &mut d, defs, &kin.q[k], &mut cols);
+            f.reserve_columns = Some(cols);
+        }
+        frames.push(f);
+    }
+    Ok(frames)
+}
