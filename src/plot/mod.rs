@@ -19,9 +19,13 @@
 //! muscles), `ground_force_r_vx` (external loads). Built-in models' short names (`theta`,
 //! `q0`, `qdot1`, `a3`, `u2`, `torque`) are understood too.
 //!
+//! Analysis runs (inverse dynamics, static optimisation) get their own figures instead
+//! ([`analysis`]).
+//!
 //! A plot that cannot be made (missing file, unknown columns, drawing error) is reported as a
 //! warning in [`PlotReport::warnings`]; the others are still written.
 
+pub mod analysis;
 mod columns;
 mod figure;
 mod history;

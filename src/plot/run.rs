@@ -33,6 +33,12 @@ pub fn plot_run_dir(dir: &Path) -> Result<PlotReport, PlotError> {
             dir.file_name()
                 .map_or("run".into(), |n| n.to_string_lossy().into())
         });
+    let summary = std::fs::read_to_string(dir.join("summary.json"))
+        .ok()
+        .and_then(|s| serde_json::from_str::<serde_json::Value>(&s).ok());
+    if let Some(r) = summary.and_then(|s| super::analysis::plot_analysis(dir, &title, &s)) {
+        return r;
+    }
     let mut keep = |r: Result<Vec<PathBuf>, PlotError>| match r {
         Ok(files) => report.written.extend(files),
         Err(e) => report.warnings.push(e.to_string()),

@@ -91,7 +91,7 @@ fn markdown(runs: &[&TrialResult], s: &[ExponentSummary]) -> String {
     row("mean co-contraction index", &|x| {
         format!("{:.4}", x.mean_cocontraction)
     });
-    row("peak |reserve|", &|x| format!("{:.4}", x.peak_reserve));
+    row("peak abs reserve output", &|x| format!("{:.4}", x.peak_reserve));
     row("max KKT residual", &|x| format!("{:.1e}", x.max_kkt));
     for (i, m) in runs[0].muscles.iter().enumerate() {
         row(&format!("peak a [{m}]"), &|x| {
