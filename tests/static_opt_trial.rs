@@ -17,15 +17,13 @@
 
 mod common;
 
-use nalgebra::{Vector3, Vector6};
-use num_dual::Dual64;
 use sinew::model::import::osim::load_osim;
-use sinew::model::skeleton::spatial::wrench_at_point;
-use sinew::model::{Model, ModelData};
+use sinew::model::Model;
 use sinew::tools::inverse_dynamics::{inverse_dynamics, kinematics, IdSettings};
-use sinew::tools::static_opt::forces::{force_coefficients, ForceModel};
+use sinew::tools::static_opt::forces::ForceModel;
+use sinew::tools::static_opt::frames::{build_frames, FrameOptions};
 use sinew::tools::static_opt::report::write_comparison;
-use sinew::tools::static_opt::reserves::{read_actuators, ActuatorDef, ActuatorKind};
+use sinew::tools::static_opt::reserves::{read_actuators, ActuatorDef};
 use sinew::tools::static_opt::trial::{FrameData, TrialResult};
 use sinew::tools::static_opt::{SoMuscle, StaticOptSettings, StaticOptimization};
 use sinew::trajectory::{external_loads, storage, Trajectory};
@@ -50,60 +48,6 @@ fn on_grid(t: Trajectory) -> Trajectory {
     }
 }
 
-/// Generalised force per unit control of a point/torque actuator: `Jᵀ w` for its unit
-/// wrench `w`, as τ_ID(0) − τ_ID(w) (inverse dynamics is affine in the external wrenches).
-/// Needs forward kinematics at q in `d`.
-fn reserve_column(model: &Model, d: &mut ModelData<f64>, def: &ActuatorDef, q: &[f64]) -> Vec<f64> {
-    let zeros = vec![0.0; model.nv()];
-    d.f_ext.iter_mut().for_each(|f| *f = Vector6::zeros());
-    model.inverse_dynamics_with_loads(d, q, &zeros, &zeros);
-    let base = d.tau.clone();
-    let world = |b: &str| model.body_index(b).unwrap_or_else(|| panic!("body {b}"));
-    let pose = |d: &ModelData<f64>, b: usize| *d.skeleton.body_pose(b);
-    let dir = |v: [f64; 3], global: bool, b: usize, d: &ModelData<f64>| {
-        let v = Vector3::from(v);
-        if global {
-            v
-        } else {
-            pose(d, b).r * v
-        }
-    };
-    let mut w = vec![Vector6::zeros(); d.f_ext.len()];
-    match &def.kind {
-        ActuatorKind::Point {
-            body,
-            point,
-            point_is_global,
-            direction,
-            force_is_global,
-        } => {
-            let b = world(body);
-            let p = Vector3::from(*point);
-            let p = if *point_is_global {
-                p
-            } else {
-                pose(d, b).apply(&p)
-            };
-            w[b] = wrench_at_point(&dir(*direction, *force_is_global, b, d), &p);
-        }
-        ActuatorKind::Torque {
-            body_a,
-            body_b,
-            axis,
-            torque_is_global,
-        } => {
-            let (a, b) = (world(body_a), world(body_b));
-            let m = dir(*axis, *torque_is_global, a, d);
-            w[a] += Vector6::new(m.x, m.y, m.z, 0.0, 0.0, 0.0);
-            w[b] -= Vector6::new(m.x, m.y, m.z, 0.0, 0.0, 0.0);
-        }
-        ActuatorKind::Coordinate { .. } => return zeros,
-    }
-    d.f_ext.copy_from_slice(&w);
-    model.inverse_dynamics_with_loads(d, q, &zeros, &zeros);
-    base.iter().zip(&d.tau).map(|(a, b)| a - b).collect()
-}
-
 /// The static-optimisation problem and one frame per RRA row in [0.6, 1.9] s.
 fn build(dir: &std::path::Path) -> (Model, Vec<String>, Vec<ActuatorDef>, Vec<FrameData>) {
     let model = load_osim(dir.join("subject01.osim")).unwrap();
@@ -126,38 +70,13 @@ fn build(dir: &std::path::Path) -> (Model, Vec<String>, Vec<ActuatorDef>, Vec<Fr
     let defs = read_actuators(&dir.join("gait10dof_Reserve_Actuators.xml"))
         .unwrap()
         .actuators;
-    let (nq, nm) = (model.nq(), model.nm());
-    let mut d = model.create_data::<f64>();
-    let mut dd = model.create_data::<Dual64>();
-    let mut frames = Vec::with_capacity(kin.time.len());
-    for k in 0..kin.time.len() {
-        let mut f = FrameData {
-            time: kin.time[k],
-            tau: tau.values[k].clone(),
-            ..Default::default()
-        };
-        f.moment_arms = vec![0.0; nq * nm];
-        let mut lengths = vec![0.0; nm];
-        model.moment_arms(&mut dd, &kin.q[k], &mut lengths, &mut f.moment_arms);
-        model.muscle_lengths_and_speeds(&mut d, &kin.q[k], &kin.v[k]);
-        f.active_force = vec![0.0; nm];
-        f.passive_force = vec![0.0; nm];
-        let mus = &model.muscles.muscles;
-        force_coefficients(
-            mus,
-            ForceModel::Physiology,
-            &d.lengths,
-            &d.speeds,
-            &mut f.active_force,
-            &mut f.passive_force,
-        );
-        let cols: Vec<f64> = defs
-            .iter()
-            .flat_map(|a| reserve_column(&model, &mut d, a, &kin.q[k]))
-            .collect();
-        f.reserve_columns = Some(cols);
-        frames.push(f);
-    }
+    // Moment arms, f_L f_V coefficients, τ and reserve columns: the library's frame builder
+    // (what `sinew solve` on problems/so/*.toml uses).
+    let opts = FrameOptions {
+        force: ForceModel::Physiology,
+        passive: true,
+    };
+    let frames = build_frames(&model, &kin, &tau.values, &defs, opts).unwrap();
     (model, names, defs, frames)
 }
 
