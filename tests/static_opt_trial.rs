@@ -76,7 +76,7 @@ fn build(dir: &std::path::Path) -> (Model, Vec<String>, Vec<ActuatorDef>, Vec<Fr
         force: ForceModel::Physiology,
         passive: true,
     };
-    let frames = build_frames(&model, &kin, &tau.values, &defs, opts).unwrap();
+    let frames = build_frames(&model, &kin, &tau.values, &defs, opts, 1).unwrap();
     (model, names, defs, frames)
 }
 

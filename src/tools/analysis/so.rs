@@ -3,9 +3,10 @@
 //! the exponent comparison written.
 
 use super::inputs::{did_you_mean, Inputs};
+use crate::backends::clarabel::ClarabelSettings;
 use crate::spec::analysis::{ActivationBounds, AnalysisFile, SoSpec};
 use crate::tools::inverse_dynamics::kinematics;
-use crate::tools::static_opt::frames::{build_frames, FrameOptions};
+use crate::tools::static_opt::frames::{build_frames, spanned_coordinates, FrameOptions};
 use crate::tools::static_opt::report::{summarise, write_report};
 use crate::tools::static_opt::reserves::{read_actuators, ActuatorDef, ActuatorKind};
 use crate::tools::static_opt::trial::TrialResult;
@@ -16,6 +17,15 @@ use crate::Error;
 use serde_json::{json, Value};
 use std::path::Path;
 use std::time::Instant;
+
+/// Clarabel's tolerance when the file sets no `[static_optimization.clarabel]`: loose, since
+/// the Newton polish then brings each frame to `kkt_tolerance` (checked; a frame that misses
+/// it is re-solved at 1e-10). On the Gait10dof18musc trial: 11.6 instead of 15.0 interior-point
+/// iterations per frame for α = 3 (5.5 instead of 7.3 for α = 2), KKT residuals unchanged.
+const DEFAULT_TOLERANCE: f64 = 1e-4;
+
+/// Moment arms at or below this (m) in every frame count as structural zeros.
+const MOMENT_ARM_ZERO: f64 = 1e-10;
 
 /// Muscles, reserves and settings of a static optimisation, checked against the model.
 pub(super) struct Setup {
@@ -102,7 +112,7 @@ impl Setup {
             notes,
         };
         for p in s.spec.exponent_list() {
-            s.model_for(p)
+            s.model_for(p, &s.muscles)
                 .map_err(|e| inputs.invalid(format!("static_optimization: {e}")))?;
         }
         Ok(s)
@@ -111,15 +121,20 @@ impl Setup {
     fn model_for(
         &self,
         p: f64,
+        muscles: &[SoMuscle],
     ) -> Result<StaticOptimization, crate::tools::static_opt::StaticOptError> {
         let mut settings = StaticOptSettings::with_exponent(p);
         settings.kkt_tolerance = self.spec.kkt_tolerance;
-        if let Some(c) = &self.spec.clarabel {
-            settings.clarabel = c.clone();
-        }
+        settings.clarabel = match &self.spec.clarabel {
+            Some(c) => c.clone(),
+            None => ClarabelSettings {
+                iterative_refinement: false,
+                ..ClarabelSettings::default().with_tolerance(DEFAULT_TOLERANCE)
+            },
+        };
         StaticOptimization::new(
             self.coordinates.clone(),
-            self.muscles.clone(),
+            muscles.to_vec(),
             self.reserves.clone(),
             settings,
         )
@@ -149,15 +164,20 @@ impl Setup {
             force: self.spec.force,
             passive: self.spec.passive_force,
         };
-        let frames = build_frames(&inputs.model, &kin, &tau.values, &self.defs, opts)
+        let threads = self.threads();
+        let mut frames = build_frames(&inputs.model, &kin, &tau.values, &self.defs, opts, threads)
             .map_err(|e| inputs.invalid(e.to_string()))?;
+        let spans = spanned_coordinates(&mut frames, self.coordinates.len(), MOMENT_ARM_ZERO);
+        let mut muscles = self.muscles.clone();
+        for (m, c) in muscles.iter_mut().zip(spans) {
+            m.coordinates = c;
+        }
         let frames_s = t0.elapsed().as_secs_f64();
         let list = self.spec.exponent_list();
-        let threads = self.threads();
         let mut runs = Vec::with_capacity(list.len());
         for &p in &list {
             let so = self
-                .model_for(p)
+                .model_for(p, &muscles)
                 .map_err(|e| inputs.invalid(e.to_string()))?;
             let r = so
                 .solve_trial_parallel(&frames, threads)

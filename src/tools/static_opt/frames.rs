@@ -120,22 +120,53 @@ pub fn reserve_columns(
 }
 
 /// One frame per kinematics row: moment arms, force coefficients, `tau[k]` and reserve
-/// columns (when any reserve is a point/torque actuator).
+/// columns (when any reserve is a point/torque actuator). `threads` contiguous chunks of rows
+/// are built at once (each with its own workspaces); the frames come back in row order.
 pub fn build_frames(
     model: &Model,
     kin: &Kinematics,
     tau: &[Vec<f64>],
     defs: &[ActuatorDef],
     opts: FrameOptions,
+    threads: usize,
 ) -> Result<Vec<FrameData>, StaticOptError> {
     check_actuator_bodies(model, defs)?;
-    if tau.len() != kin.time.len() {
+    let n = kin.time.len();
+    if tau.len() != n {
         return Err(StaticOptError::Invalid(format!(
-            "{} rows of generalised forces for {} frames",
-            tau.len(),
-            kin.time.len()
+            "{} rows of generalised forces for {n} frames",
+            tau.len()
         )));
     }
+    let threads = threads.clamp(1, n.max(1));
+    if threads == 1 {
+        return Ok(build_rows(model, kin, tau, defs, opts, 0..n));
+    }
+    let chunk = n.div_ceil(threads);
+    let parts: Vec<Vec<FrameData>> = std::thread::scope(|sc| {
+        let handles: Vec<_> = (0..n)
+            .step_by(chunk)
+            .map(|a| {
+                let rows = a..(a + chunk).min(n);
+                sc.spawn(move || build_rows(model, kin, tau, defs, opts, rows))
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("frame builder panicked"))
+            .collect()
+    });
+    Ok(parts.into_iter().flatten().collect())
+}
+
+fn build_rows(
+    model: &Model,
+    kin: &Kinematics,
+    tau: &[Vec<f64>],
+    defs: &[ActuatorDef],
+    opts: FrameOptions,
+    rows: std::ops::Range<usize>,
+) -> Vec<FrameData> {
     let (nq, nm) = (model.nq(), model.nm());
     let per_frame = defs
         .iter()
@@ -143,8 +174,8 @@ pub fn build_frames(
     let mut d = model.create_data::<f64>();
     let mut dd = model.create_data::<Dual64>();
     let mut lengths = vec![0.0; nm];
-    let mut frames = Vec::with_capacity(kin.time.len());
-    for k in 0..kin.time.len() {
+    let mut frames = Vec::with_capacity(rows.len());
+    for k in rows {
         let mut f = FrameData {
             time: kin.time[k],
             tau: tau[k].clone(),
@@ -173,5 +204,33 @@ pub fn build_frames(
         }
         frames.push(f);
     }
-    Ok(frames)
+    frames
+}
+
+/// The coordinates each muscle spans over the whole trial, for [`super::SoMuscle::coordinates`]
+/// (a sparser KKT matrix): moment arms with |R_ji| ≤ `tol` (m) in every frame are set to
+/// exactly 0 and left out. (Path lengths depend only on the joints a muscle crosses, so the
+/// duals give exact or round-off zeros, ~1e-17 m, elsewhere.) A muscle with no moment arm
+/// anywhere keeps `None` (all coordinates).
+pub fn spanned_coordinates(frames: &mut [FrameData], nc: usize, tol: f64) -> Vec<Option<Vec<usize>>> {
+    let nm = frames.first().map_or(0, |f| f.active_force.len());
+    let mut used = vec![false; nc * nm];
+    for f in frames.iter() {
+        for (u, r) in used.iter_mut().zip(&f.moment_arms) {
+            *u |= r.abs() > tol;
+        }
+    }
+    for f in frames.iter_mut() {
+        for (r, u) in f.moment_arms.iter_mut().zip(&used) {
+            if !u {
+                *r = 0.0;
+            }
+        }
+    }
+    (0..nm)
+        .map(|i| {
+            let c: Vec<usize> = (0..nc).filter(|&j| used[i * nc + j]).collect();
+            (!c.is_empty()).then_some(c)
+        })
+        .collect()
 }

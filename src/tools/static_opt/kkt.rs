@@ -119,7 +119,7 @@ pub(crate) fn residual(so: &StaticOptimization, s: &Solution, work: &mut [f64]) 
     let weights = weights.chain(so.reserves.iter().map(|r| r.weight));
     for (k, w) in weights.enumerate() {
         let x = s.x[k];
-        let grad = (p * w * x.abs().powf(p - 1.0)).copysign(x);
+        let grad = (p * w * super::pow_nonneg(x.abs(), p - 1.0)).copysign(x);
         out.gradient_scale = out.gradient_scale.max(grad.abs());
         let r = if p == 1.0 && x.abs() < 1e-9 {
             // Subdifferential of w|x| at 0 is [−w, w].

@@ -255,5 +255,22 @@ impl StaticOptimization {
     }
 }
 
+/// `x^e` for `x ≥ 0`, by multiplication for the integer exponents the costs use (p = 2, 3:
+/// e ∈ {0, 1, 2, 3}) and `powf` otherwise; bit-identical for those exponents' hot paths.
+#[inline]
+pub(crate) fn pow_nonneg(x: f64, e: f64) -> f64 {
+    if e == 0.0 {
+        1.0
+    } else if e == 1.0 {
+        x
+    } else if e == 2.0 {
+        x * x
+    } else if e == 3.0 {
+        x * x * x
+    } else {
+        x.powf(e)
+    }
+}
+
 #[cfg(test)]
 mod tests;

@@ -130,8 +130,8 @@ impl StaticOptimization {
             let (x, w) = (pol.x[k], self.weight(k));
             let col = &pol.m[k * nc..(k + 1) * nc];
             let mtl: f64 = col.iter().zip(&pol.lam).map(|(a, l)| a * l).sum();
-            pol.rd[k] = (p * w * x.abs().powf(p - 1.0)).copysign(x) + mtl;
-            pol.h[k] = p * (p - 1.0) * w * x.abs().powf(p - 2.0);
+            pol.rd[k] = (p * w * super::pow_nonneg(x.abs(), p - 1.0)).copysign(x) + mtl;
+            pol.h[k] = p * (p - 1.0) * w * super::pow_nonneg(x.abs(), p - 2.0);
         }
         for j in 0..nc {
             pol.rhs[j] = -b[j];
@@ -145,10 +145,12 @@ impl StaticOptimization {
             if !(hk > 0.0 && hk.is_finite()) {
                 return None;
             }
-            for i in 0..nc {
-                pol.rhs[i] -= col[i] * pol.rd[k] / hk;
-                for j in 0..nc {
-                    pol.k[i * nc + j] += col[i] * col[j] / hk;
+            // Columns are sparse (a muscle spans one to three coordinates): skip zeros.
+            for i in (0..nc).filter(|&i| col[i] != 0.0) {
+                let ci = col[i] / hk;
+                pol.rhs[i] -= ci * pol.rd[k];
+                for j in (0..nc).filter(|&j| col[j] != 0.0) {
+                    pol.k[i * nc + j] += ci * col[j];
                 }
             }
         }
@@ -191,7 +193,7 @@ impl StaticOptimization {
             let x = pol.x[v];
             let col = &pol.m[v * nc..(v + 1) * nc];
             let mtl: f64 = col.iter().zip(&pol.lam).map(|(a, l)| a * l).sum();
-            let g = (p * self.weight(v) * x.abs().powf(p - 1.0)).copysign(x);
+            let g = (p * self.weight(v) * super::pow_nonneg(x.abs(), p - 1.0)).copysign(x);
             pol.zb[l] = -sign * (g + mtl);
             if pol.zb[l] < -1e-10 {
                 pol.fixed[v] = false;

@@ -249,11 +249,11 @@ impl StaticOptimization {
         *o.cost = 0.0;
         for (i, m) in self.muscles.iter().enumerate() {
             o.muscle_forces[i] = f.active_force[i] * x[i] + f.passive_force[i];
-            *o.cost += m.weight * x[i].abs().powf(p);
+            *o.cost += m.weight * super::pow_nonneg(x[i].abs(), p);
         }
         for (r, res) in self.reserves.iter().enumerate() {
             o.reserve_forces[r] = res.optimal_force * x[nm + r];
-            *o.cost += res.weight * x[nm + r].abs().powf(p);
+            *o.cost += res.weight * super::pow_nonneg(x[nm + r].abs(), p);
         }
         for j in 0..nc {
             let (mut pos, mut neg) = (0.0, 0.0);
@@ -266,7 +266,13 @@ impl StaticOptimization {
                 }
             }
             let s = pos + neg;
-            o.cocontraction[j] = if s > 0.0 { 2.0 * pos.min(neg) / s } else { 0.0 };
+            // Undefined (NaN) where the muscles produce no moment (coordinates no muscle spans,
+            // or every spanning muscle slack); 1e-9 N·m absorbs round-off moment arms.
+            o.cocontraction[j] = if s > 1e-9 {
+                2.0 * pos.min(neg) / s
+            } else {
+                f64::NAN
+            };
         }
     }
 

@@ -59,7 +59,7 @@ pub struct TrialResult {
     pub controls: Vec<Vec<f64>>,
     /// Reserve outputs F°c per frame.
     pub reserve_forces: Vec<Vec<f64>>,
-    /// Co-contraction index per frame and coordinate.
+    /// Co-contraction index per frame and coordinate (NaN where no muscle moment acts).
     pub cocontraction: Vec<Vec<f64>>,
     /// Cost per frame.
     pub cost: Vec<f64>,
