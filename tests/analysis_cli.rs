@@ -64,7 +64,8 @@ fn setup(tag: &str, kind: &str, extra: &str) -> (PathBuf, PathBuf) {
     (dir, file)
 }
 
-const RESERVES: &str = "[[reserves.actuator]]\ncoordinate = \"pelvis_tilt\"\noptimal_force = 1000\n\
+const RESERVES: &str =
+    "[[reserves.actuator]]\ncoordinate = \"pelvis_tilt\"\noptimal_force = 1000\n\
     [[reserves.actuator]]\ncoordinate = \"pelvis_tx\"\noptimal_force = 1000\n\
     [[reserves.actuator]]\ncoordinate = \"pelvis_ty\"\noptimal_force = 1000\n\
     [[reserves.actuator]]\ncoordinate = \"lumbar\"\noptimal_force = 100\n";
@@ -72,13 +73,26 @@ const RESERVES: &str = "[[reserves.actuator]]\ncoordinate = \"pelvis_tilt\"\nopt
 #[test]
 fn static_pose_inverse_dynamics_is_the_body_weight() {
     let (dir, file) = setup("id", "inverse-dynamics", "");
-    let o = sinew(&["solve", file.to_str().unwrap(), "--out", dir.join("run").to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = sinew(&[
+        "solve",
+        file.to_str().unwrap(),
+        "--out",
+        dir.join("run").to_str().unwrap(),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let tau = sinew::trajectory::storage::read(&dir.join("run/inverse_dynamics.sto")).unwrap();
     assert_eq!(tau.time.len(), 16, "rows in [0.05, 0.2]");
-    let model = sinew::model::file::load(&root().join("problems/gait2d/gait2d.model.toml")).unwrap();
+    let model = sinew::model::file::load(root().join("problems/gait2d/gait2d.model.toml")).unwrap();
     let weight = model.skeleton.total_mass() * 9.80665;
-    let (ty, tx) = (tau.column("pelvis_ty_force").unwrap(), tau.column("pelvis_tx_force").unwrap());
+    let (ty, tx) = (
+        tau.column("pelvis_ty_force").unwrap(),
+        tau.column("pelvis_tx_force").unwrap(),
+    );
     for (y, x) in ty.iter().zip(&tx) {
         assert!((y - weight).abs() < 1e-9 * weight, "{y} vs weight {weight}");
         assert!(x.abs() < 1e-9 * weight, "{x}");
@@ -89,18 +103,33 @@ fn static_pose_inverse_dynamics_is_the_body_weight() {
 
 #[test]
 fn static_pose_static_optimization_runs_both_exponents() {
-    let extra = format!("{RESERVES}[static_optimization]\nexponents = [2, 3]\n[output]\nplots = false\n");
+    let extra =
+        format!("{RESERVES}[static_optimization]\nexponents = [2, 3]\n[output]\nplots = false\n");
     let (dir, file) = setup("so", "static-optimization", &extra);
     let o = sinew(&["check", file.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let run = dir.join("run");
-    let o = sinew(&["solve", file.to_str().unwrap(), "--out", run.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = sinew(&[
+        "solve",
+        file.to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     for p in ["2", "3"] {
         let f = run.join(format!("pose_p{p}_StaticOptimization_activation.sto"));
         let t = sinew::trajectory::storage::read(&f).unwrap();
         assert!(t.labels.iter().any(|l| l == "soleus_r"), "{:?}", t.labels);
-        assert!(t.labels.iter().any(|l| l == "pelvis_ty_reserve"), "{:?}", t.labels);
+        assert!(
+            t.labels.iter().any(|l| l == "pelvis_ty_reserve"),
+            "{:?}",
+            t.labels
+        );
         let csv = std::fs::read_to_string(run.join(format!("pose_p{p}_frames.csv"))).unwrap();
         // Every frame solved (α = 3 on this pose ends at Clarabel's reduced accuracy with a
         // scaled KKT residual ~1e-6: a known weakness, see results/static_opt/README.md).
@@ -110,7 +139,13 @@ fn static_pose_static_optimization_runs_both_exponents() {
             .count();
         assert_eq!(solved, 16, "{csv}");
     }
-    for f in ["comparison.md", "comparison.json", "summary.json", "problem.toml", "inverse_dynamics.sto"] {
+    for f in [
+        "comparison.md",
+        "comparison.json",
+        "summary.json",
+        "problem.toml",
+        "inverse_dynamics.sto",
+    ] {
         assert!(run.join(f).is_file(), "{f}");
     }
     assert!(!run.join("plots").exists(), "output.plots = false");
@@ -189,4 +224,46 @@ fn bad_analysis_files_are_named_by_line() {
         &["[reserves] needs study.kind = \"static-optimization\""],
         None,
     );
+}
+
+/// Without pelvis reserves no muscle can hold the body up: every frame is infeasible, the run
+/// still writes everything, marks the frames, names the coordinate and exits with 3.
+#[test]
+fn infeasible_frames_are_marked_not_fatal() {
+    let extra = "[static_optimization]\nexponent = 2\n[output]\nplots = false\n";
+    let (dir, file) = setup("infeasible", "static-optimization", extra);
+    let run = dir.join("run");
+    let o = sinew(&[
+        "solve",
+        file.to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(
+        err.contains("infeasible") && !err.contains("panicked"),
+        "{err}"
+    );
+    let csv = std::fs::read_to_string(run.join("pose_frames.csv")).unwrap();
+    assert_eq!(
+        csv.lines().filter(|l| l.contains(",infeasible,")).count(),
+        16,
+        "{csv}"
+    );
+    let summary = std::fs::read_to_string(run.join("summary.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&summary).unwrap();
+    let unsolved = v["static_optimization"]["runs"][0]["unsolved"]
+        .as_array()
+        .unwrap();
+    assert_eq!(unsolved.len(), 16);
+    assert!(
+        unsolved[0]
+            .as_str()
+            .unwrap()
+            .contains("coordinate 'pelvis_"),
+        "{unsolved:?}"
+    );
+    assert!(run.join("pose_StaticOptimization_activation.sto").is_file());
+    std::fs::remove_dir_all(dir).ok();
 }

@@ -53,7 +53,10 @@ fn analysis_files() -> Vec<String> {
         for e in std::fs::read_dir(root().join(sub)).unwrap() {
             let p = e.unwrap().path();
             if p.extension().is_some_and(|x| x == "toml") {
-                v.push(format!("{sub}/{}", p.file_name().unwrap().to_string_lossy()));
+                v.push(format!(
+                    "{sub}/{}",
+                    p.file_name().unwrap().to_string_lossy()
+                ));
             }
         }
     }
@@ -76,9 +79,16 @@ fn every_analysis_problem_file_runs() {
         assert_eq!(o.status.code(), Some(0), "{f}: {}", stderr(&o));
         let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
         let v: serde_json::Value = serde_json::from_str(&summary).unwrap();
-        let mut want = vec!["problem.toml".to_string(), v["id_file"].as_str().unwrap().into()];
+        let mut want = vec![
+            "problem.toml".to_string(),
+            v["id_file"].as_str().unwrap().into(),
+        ];
         want.push("plots/generalized_forces.png".into());
-        for r in v["static_optimization"]["runs"].as_array().into_iter().flatten() {
+        for r in v["static_optimization"]["runs"]
+            .as_array()
+            .into_iter()
+            .flatten()
+        {
             assert_eq!(r["solved"], r["frames"], "{f}: {r}");
             for k in ["activation_file", "force_file", "frames_file"] {
                 want.push(r[k].as_str().unwrap().into());
@@ -99,9 +109,9 @@ fn rms(a: &[f64], b: &[f64]) -> f64 {
 
 #[test]
 fn id_problem_file_matches_opensim_and_its_setup_shortcut() {
-    let Some(reference) =
-        common::shared::shared("opensim/Gait10dof18musc/OutputReference/ID/Results/subject01_walk_ID.sto")
-    else {
+    let Some(reference) = common::shared::shared(
+        "opensim/Gait10dof18musc/OutputReference/ID/Results/subject01_walk_ID.sto",
+    ) else {
         return;
     };
     let out = tmp("id");
@@ -113,7 +123,11 @@ fn id_problem_file_matches_opensim_and_its_setup_shortcut() {
     for l in &osim.labels {
         let (a, b) = (ours.column(l).unwrap(), osim.column(l).unwrap());
         let peak = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        assert!(rms(&a, &b) < 0.01 * peak, "{l}: RMS {} vs peak {peak}", rms(&a, &b));
+        assert!(
+            rms(&a, &b) < 0.01 * peak,
+            "{l}: RMS {} vs peak {peak}",
+            rms(&a, &b)
+        );
     }
     // The same study from the OpenSim setup alone.
     let setup = common::shared::shared("opensim/Gait10dof18musc/ID/walk_Setup_ID.xml").unwrap();
@@ -122,13 +136,19 @@ fn id_problem_file_matches_opensim_and_its_setup_shortcut() {
     let f = dir.join("setup.toml");
     std::fs::write(
         &f,
-        format!("name = 'id-setup'\n[study]\nkind = 'inverse-dynamics'\nsetup = {:?}\n", setup.display().to_string()),
+        format!(
+            "name = 'id-setup'\n[study]\nkind = 'inverse-dynamics'\nsetup = {:?}\n",
+            setup.display().to_string()
+        ),
     )
     .unwrap();
     let o = solve(f.to_str().unwrap(), &dir.join("run"), &[]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let again = storage::read(&dir.join("run/subject01_walk_ID.sto")).unwrap();
-    assert_eq!(again.values, ours.values, "setup shortcut gives the same forces");
+    assert_eq!(
+        again.values, ours.values,
+        "setup shortcut gives the same forces"
+    );
     std::fs::remove_dir_all(out).ok();
     std::fs::remove_dir_all(dir).ok();
 }
@@ -147,7 +167,8 @@ fn so_problem_file_matches_opensim_alpha2() {
     ];
     let o = solve("problems/so/gait10dof18musc_alpha.toml", &out, &set);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let ours = storage::read(&out.join("subject01_walk_StaticOptimization_activation.sto")).unwrap();
+    let ours =
+        storage::read(&out.join("subject01_walk_StaticOptimization_activation.sto")).unwrap();
     let fixture = root().join("tests/data/so/opensim_so_p2_dgf_activation.sto");
     let osim = storage::read(&fixture).unwrap();
     let rows: Vec<(usize, usize)> = osim
@@ -157,7 +178,11 @@ fn so_problem_file_matches_opensim_alpha2() {
         .filter_map(|(i, t)| Some((i, ours.time.iter().position(|s| (s - t).abs() < 1e-6)?)))
         .collect();
     assert!(rows.len() >= 40, "{} common rows", rows.len());
-    let muscles: Vec<&String> = osim.labels.iter().filter(|l| l.ends_with("_r") || l.ends_with("_l")).collect();
+    let muscles: Vec<&String> = osim
+        .labels
+        .iter()
+        .filter(|l| l.ends_with("_r") || l.ends_with("_l"))
+        .collect();
     assert_eq!(muscles.len(), 18, "{:?}", osim.labels);
     for m in muscles {
         let (jo, js) = (osim.column_index(m).unwrap(), ours.column_index(m).unwrap());

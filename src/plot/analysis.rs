@@ -126,7 +126,9 @@ fn cost_figure(title: &str, runs: &[(f64, PathBuf)]) -> Result<PanelGrid, PlotEr
             };
             total.push((t, c - r));
             reserve.push((t, r));
-            if f.get(1).is_some_and(|s| !matches!(*s, "solved" | "almost-solved" | "polished")) {
+            if f.get(1)
+                .is_some_and(|s| !matches!(*s, "solved" | "almost-solved" | "polished"))
+            {
                 bad.push((t, c.max(1e-12)));
             }
         }
@@ -184,9 +186,11 @@ pub(crate) fn plot_analysis(
         Err(e) => report.warnings.push(e.to_string()),
     };
     if let Some(f) = summary.get("id_file").and_then(Value::as_str) {
-        keep(read(&dir.join(f)).and_then(|t| {
-            generalized_forces_figure(title, &t).save(&out, "generalized_forces")
-        }));
+        keep(
+            read(&dir.join(f)).and_then(|t| {
+                generalized_forces_figure(title, &t).save(&out, "generalized_forces")
+            }),
+        );
     }
     let so = summary.get("static_optimization");
     let runs: Vec<&Value> = so
@@ -195,7 +199,11 @@ pub(crate) fn plot_analysis(
         .unwrap_or_default();
     let names = |key: &str| -> Vec<String> {
         so.and_then(|s| s.get(key)?.as_array())
-            .map(|a| a.iter().filter_map(|v| v.as_str().map(String::from)).collect())
+            .map(|a| {
+                a.iter()
+                    .filter_map(|v| v.as_str().map(String::from))
+                    .collect()
+            })
             .unwrap_or_default()
     };
     let tables = |key: &str| -> Result<Vec<(f64, Trajectory)>, PlotError> {
@@ -207,7 +215,8 @@ pub(crate) fn plot_analysis(
     if !runs.is_empty() {
         let what = format!("{title}: muscle activations per exponent");
         keep(tables("activation_file").and_then(|t| {
-            per_exponent_figure(&what, &t, &names("muscles"), "activation").save(&out, "activations")
+            per_exponent_figure(&what, &t, &names("muscles"), "activation")
+                .save(&out, "activations")
         }));
         let reserves = names("reserves");
         if !reserves.is_empty() {

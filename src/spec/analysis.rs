@@ -326,7 +326,9 @@ impl AnalysisFile {
         }
         if let Some(fc) = self.motion.lowpass_hz {
             if fc.is_nan() || fc == 0.0 {
-                return Err(format!("motion.lowpass_hz: {fc} (use > 0, or < 0 for none)"));
+                return Err(format!(
+                    "motion.lowpass_hz: {fc} (use > 0, or < 0 for none)"
+                ));
             }
         }
         if let Some(h) = self.motion.grid_step {
@@ -354,7 +356,10 @@ impl AnalysisFile {
             }
             AnalysisKind::StaticOptimization => {
                 self.validate_reserves()?;
-                self.static_optimization.clone().unwrap_or_default().validate()
+                self.static_optimization
+                    .clone()
+                    .unwrap_or_default()
+                    .validate()
             }
         }
     }
@@ -421,9 +426,14 @@ impl SoSpec {
             if m.weight.is_some_and(|w| !(w > 0.0 && w.is_finite())) {
                 return Err(format!("{key}: weight must be finite and > 0"));
             }
-            let (lo, hi) = (m.min_activation.unwrap_or(0.0), m.max_activation.unwrap_or(1.0));
+            let (lo, hi) = (
+                m.min_activation.unwrap_or(0.0),
+                m.max_activation.unwrap_or(1.0),
+            );
             if !(0.0 <= lo && lo <= hi && hi <= 1.0) {
-                return Err(format!("{key}: activation bounds [{lo}, {hi}] out of order"));
+                return Err(format!(
+                    "{key}: activation bounds [{lo}, {hi}] out of order"
+                ));
             }
         }
         if let Some(c) = &self.clarabel {
@@ -439,7 +449,8 @@ mod tests {
     use crate::spec::parse_analysis;
     use std::path::Path;
 
-    const SO: &str = "name = 'w'\n[study]\nkind = 'static-optimization'\n[model]\nfile = 'm.osim'\n\
+    const SO: &str =
+        "name = 'w'\n[study]\nkind = 'static-optimization'\n[model]\nfile = 'm.osim'\n\
         [motion]\ncoordinates = 'q.sto'\n[static_optimization]\nexponents = [2, 3]\n";
 
     fn err(text: &str) -> String {
@@ -451,10 +462,13 @@ mod tests {
     #[test]
     fn defaults_and_exponents() {
         let a = parse_analysis(SO, Path::new("a.toml")).unwrap();
-        let so = a.static_optimization.unwrap();
+        let so = a.static_optimization.clone().unwrap();
         assert_eq!(so.exponent_list(), [2.0, 3.0]);
         assert!(so.passive_force && a.output.plots);
-        assert_eq!(so.force, crate::tools::static_opt::forces::ForceModel::Physiology);
+        assert_eq!(
+            so.force,
+            crate::tools::static_opt::forces::ForceModel::Physiology
+        );
         assert_eq!(a.prefix(), "w");
         let one = SO.replace("exponents = [2, 3]", "exponent = 2.5");
         let so = parse_analysis(&one, Path::new("a.toml")).unwrap();
@@ -466,7 +480,9 @@ mod tests {
         let e = err(&SO.replace("exponents", "exponants"));
         assert!(
             e.starts_with("a.toml:9:")
-                && e.contains("unknown key 'exponants' in [static_optimization] (did you mean 'exponents'?)"),
+                && e.contains(
+                    "unknown key 'exponants' in [static_optimization] (did you mean 'exponents'?)"
+                ),
             "{e}"
         );
         let e = err(&SO.replace("coordinates = ", "coordinate = "));

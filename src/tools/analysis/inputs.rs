@@ -155,10 +155,13 @@ impl Inputs {
                         .map_err(|e| err(Some(&shown), format!("external_loads: {e}")))?,
                 )
             }
-            (None, Some(IdSetup {
-                external_loads_file: Some(x),
-                ..
-            })) => {
+            (
+                None,
+                Some(IdSetup {
+                    external_loads_file: Some(x),
+                    ..
+                }),
+            ) => {
                 let xml = from_setup("<external_loads_file>", x)?;
                 Some(
                     external_loads::read(&xml)
@@ -222,11 +225,7 @@ fn id_settings(spec: &AnalysisFile, setup: Option<&IdSetup>) -> IdSettings {
             Some(_) => None,
             None => s.lowpass_cutoff,
         },
-        time_range: spec
-            .motion
-            .time_range
-            .map(|[a, b]| (a, b))
-            .or(s.time_range),
+        time_range: spec.motion.time_range.map(|[a, b]| (a, b)).or(s.time_range),
     }
 }
 

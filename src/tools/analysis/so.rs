@@ -56,7 +56,10 @@ impl Setup {
             if !path.is_file() {
                 return Err(inputs.at(
                     &shown,
-                    format!("reserves.file: file '{shown}' not found ({})", path.display()),
+                    format!(
+                        "reserves.file: file '{shown}' not found ({})",
+                        path.display()
+                    ),
                 ));
             }
             let f = read_actuators(&path)
@@ -288,7 +291,14 @@ fn outcome(runs: &[TrialResult], solve_s: f64) -> RunOutcome {
     let all = runs.iter().all(|r| r.n_solved() == r.time.len());
     let status: Vec<String> = runs
         .iter()
-        .map(|r| format!("p = {}: {}/{} frames", r.exponent, r.n_solved(), r.time.len()))
+        .map(|r| {
+            format!(
+                "p = {}: {}/{} frames",
+                r.exponent,
+                r.n_solved(),
+                r.time.len()
+            )
+        })
         .collect();
     let unsolved: Vec<String> = runs
         .iter()

@@ -47,7 +47,9 @@ pub fn check_actuator_bodies(model: &Model, defs: &[ActuatorDef]) -> Result<(), 
 }
 
 fn body(model: &Model, b: &str) -> usize {
-    model.body_index(b).expect("checked by check_actuator_bodies")
+    model
+        .body_index(b)
+        .expect("checked by check_actuator_bodies")
 }
 
 /// The unit wrench of a point/torque actuator in ground, per body (forward kinematics at q
@@ -72,7 +74,11 @@ fn unit_wrench(model: &Model, d: &ModelData<f64>, def: &ActuatorDef, w: &mut [Ve
         } => {
             let b = body(model, name);
             let p = Vector3::from(*point);
-            let p = if *point_is_global { p } else { pose(b).apply(&p) };
+            let p = if *point_is_global {
+                p
+            } else {
+                pose(b).apply(&p)
+            };
             w[b] = wrench_at_point(&dir(*direction, *force_is_global, b), &p);
         }
         ActuatorKind::Torque {
@@ -212,7 +218,11 @@ fn build_rows(
 /// exactly 0 and left out. (Path lengths depend only on the joints a muscle crosses, so the
 /// duals give exact or round-off zeros, ~1e-17 m, elsewhere.) A muscle with no moment arm
 /// anywhere keeps `None` (all coordinates).
-pub fn spanned_coordinates(frames: &mut [FrameData], nc: usize, tol: f64) -> Vec<Option<Vec<usize>>> {
+pub fn spanned_coordinates(
+    frames: &mut [FrameData],
+    nc: usize,
+    tol: f64,
+) -> Vec<Option<Vec<usize>>> {
     let nm = frames.first().map_or(0, |f| f.active_force.len());
     let mut used = vec![false; nc * nm];
     for f in frames.iter() {

@@ -91,7 +91,9 @@ fn markdown(runs: &[&TrialResult], s: &[ExponentSummary]) -> String {
     row("mean co-contraction index", &|x| {
         format!("{:.4}", x.mean_cocontraction)
     });
-    row("peak abs reserve output", &|x| format!("{:.4}", x.peak_reserve));
+    row("peak abs reserve output", &|x| {
+        format!("{:.4}", x.peak_reserve)
+    });
     row("max KKT residual", &|x| format!("{:.1e}", x.max_kkt));
     for (i, m) in runs[0].muscles.iter().enumerate() {
         row(&format!("peak a [{m}]"), &|x| {
@@ -113,7 +115,11 @@ pub fn write_comparison(
     dir: &Path,
 ) -> std::io::Result<Vec<ExponentSummary>> {
     for r in runs {
-        r.write(dir, &format!("p{}", r.exponent), &vec![1.0; r.reserves.len()])?;
+        r.write(
+            dir,
+            &format!("p{}", r.exponent),
+            &vec![1.0; r.reserves.len()],
+        )?;
     }
     write_report(runs, dir)
 }
