@@ -86,108 +86,23 @@ impl Inputs {
 
     /// Read everything the analysis file (and its `study.setup`) names.
     pub fn load(file: &Path, spec: &AnalysisFile) -> Result<Self, Error> {
-        let source = std::fs::read_to_string(file).unwrap_or_default();
-        let dir = file.parent().unwrap_or(Path::new("."));
-        let err = |needle: Option<&str>, m: String| located(file, &source, needle, m);
-        let existing = |key: &str, rel: &Path| -> Result<PathBuf, Error> {
-            let p = dir.join(rel);
-            let shown = rel.display().to_string();
-            if p.is_file() {
-                Ok(p)
-            } else {
-                Err(err(
-                    Some(&shown),
-                    format!("{key}: file '{shown}' not found ({})", p.display()),
-                ))
-            }
+        let cx = Ctx {
+            file,
+            source: std::fs::read_to_string(file).unwrap_or_default(),
         };
         let setup = match &spec.study.setup {
             Some(s) => {
-                let p = existing("study.setup", s)?;
-                Some(IdSetup::read(&p).map_err(|e| err(None, format!("study.setup: {e}")))?)
+                let p = cx.existing("study.setup", s)?;
+                Some(IdSetup::read(&p).map_err(|e| cx.err(None, format!("study.setup: {e}")))?)
             }
             None => None,
         };
-        let from_setup = |key: &str, p: &Path| -> Result<PathBuf, Error> {
-            if p.is_file() {
-                Ok(p.to_path_buf())
-            } else {
-                Err(err(
-                    None,
-                    format!("study.setup {key}: file {} not found", p.display()),
-                ))
-            }
-        };
-        let model_path = match (&spec.model, &setup) {
-            (Some(m), _) => existing("model.file", &m.file)?,
-            (None, Some(s)) => from_setup("<model_file>", &s.model_file)?,
-            (None, None) => unreachable!("validated"),
-        };
-        let model = load_model(&model_path).map_err(|e| {
-            let shown = spec.model.as_ref().map(|m| m.file.display().to_string());
-            err(shown.as_deref(), format!("model.file: {e}"))
-        })?;
-        let coordinates_path = match (&spec.motion.coordinates, &setup) {
-            (Some(c), _) => existing("motion.coordinates", c)?,
-            (None, Some(s)) => from_setup("<coordinates_file>", &s.coordinates_file)?,
-            (None, None) => unreachable!("validated"),
-        };
-        let shown = spec
-            .motion
-            .coordinates
-            .as_ref()
-            .map(|c| c.display().to_string());
-        let mut coordinates = storage::read(&coordinates_path)
-            .map_err(|e| err(shown.as_deref(), format!("motion.coordinates: {e}")))?;
-        if let Some(h) = spec.motion.grid_step {
-            coordinates = on_grid(coordinates, h);
-        }
-        let loads = match (&spec.external_loads, &setup) {
-            (Some(l), _) => {
-                let xml = existing("external_loads.file", &l.file)?;
-                let data = match &l.data_file {
-                    Some(d) => Some(existing("external_loads.data_file", d)?),
-                    None => None,
-                };
-                let shown = l.file.display().to_string();
-                Some(
-                    external_loads::read_with_data(&xml, data.as_deref())
-                        .map_err(|e| err(Some(&shown), format!("external_loads: {e}")))?,
-                )
-            }
-            (
-                None,
-                Some(IdSetup {
-                    external_loads_file: Some(x),
-                    ..
-                }),
-            ) => {
-                let xml = from_setup("<external_loads_file>", x)?;
-                Some(
-                    external_loads::read(&xml)
-                        .map_err(|e| err(None, format!("study.setup external loads: {e}")))?,
-                )
-            }
-            _ => None,
-        };
+        let (model, model_path) = cx.model(spec, setup.as_ref())?;
+        let (coordinates, coordinates_path) = cx.coordinates(spec, setup.as_ref())?;
+        let loads = cx.loads(spec, setup.as_ref())?;
         if let Some(l) = &loads {
-            for f in &l.forces {
-                if model.body_index(&f.body).is_none() {
-                    let names = model.skeleton.nodes.iter().map(|n| n.body.name.as_str());
-                    return Err(err(
-                        None,
-                        format!(
-                            "external_loads: force '{}' is applied to body '{}', which the model \
-                             does not have{}",
-                            f.name,
-                            f.body,
-                            did_you_mean(&f.body, names)
-                        ),
-                    ));
-                }
-            }
+            cx.check_bodies(&model, l)?;
         }
-        let settings = id_settings(spec, setup.as_ref());
         let missing_coordinates = model
             .skeleton
             .coordinates()
@@ -203,16 +118,132 @@ impl Inputs {
             .unwrap_or_else(|| "inverse_dynamics.sto".into());
         Ok(Self {
             file: file.into(),
-            source,
+            settings: id_settings(spec, setup.as_ref()),
+            source: cx.source,
             model,
             model_path,
             coordinates,
             coordinates_path,
             loads,
-            settings,
             id_file,
             missing_coordinates,
         })
+    }
+}
+
+/// The problem file and its text, for resolving paths and placing errors.
+struct Ctx<'a> {
+    file: &'a Path,
+    source: String,
+}
+
+impl Ctx<'_> {
+    fn err(&self, needle: Option<&str>, m: String) -> Error {
+        located(self.file, &self.source, needle, m)
+    }
+
+    /// `rel` relative to the problem file; an error at its value when it does not exist.
+    fn existing(&self, key: &str, rel: &Path) -> Result<PathBuf, Error> {
+        let p = self.file.parent().unwrap_or(Path::new(".")).join(rel);
+        let shown = rel.display().to_string();
+        if p.is_file() {
+            return Ok(p);
+        }
+        let m = format!("{key}: file '{shown}' not found ({})", p.display());
+        Err(self.err(Some(&shown), m))
+    }
+
+    /// A path the setup names (already resolved against the setup's folder).
+    fn setup_file(&self, key: &str, p: &Path) -> Result<PathBuf, Error> {
+        if p.is_file() {
+            return Ok(p.to_path_buf());
+        }
+        let m = format!("study.setup {key}: file {} not found", p.display());
+        Err(self.err(None, m))
+    }
+
+    fn model(
+        &self,
+        spec: &AnalysisFile,
+        setup: Option<&IdSetup>,
+    ) -> Result<(Model, PathBuf), Error> {
+        let path = match (&spec.model, setup) {
+            (Some(m), _) => self.existing("model.file", &m.file)?,
+            (None, Some(s)) => self.setup_file("<model_file>", &s.model_file)?,
+            (None, None) => unreachable!("validated"),
+        };
+        let model = load_model(&path).map_err(|e| {
+            let shown = spec.model.as_ref().map(|m| m.file.display().to_string());
+            self.err(shown.as_deref(), format!("model.file: {e}"))
+        })?;
+        Ok((model, path))
+    }
+
+    fn coordinates(
+        &self,
+        spec: &AnalysisFile,
+        setup: Option<&IdSetup>,
+    ) -> Result<(Trajectory, PathBuf), Error> {
+        let path = match (&spec.motion.coordinates, setup) {
+            (Some(c), _) => self.existing("motion.coordinates", c)?,
+            (None, Some(s)) => self.setup_file("<coordinates_file>", &s.coordinates_file)?,
+            (None, None) => unreachable!("validated"),
+        };
+        let shown = spec
+            .motion
+            .coordinates
+            .as_ref()
+            .map(|c| c.display().to_string());
+        let mut t = storage::read(&path)
+            .map_err(|e| self.err(shown.as_deref(), format!("motion.coordinates: {e}")))?;
+        if let Some(h) = spec.motion.grid_step {
+            t = on_grid(t, h);
+        }
+        Ok((t, path))
+    }
+
+    fn loads(
+        &self,
+        spec: &AnalysisFile,
+        setup: Option<&IdSetup>,
+    ) -> Result<Option<ExternalLoads>, Error> {
+        if let Some(l) = &spec.external_loads {
+            let xml = self.existing("external_loads.file", &l.file)?;
+            let data = match &l.data_file {
+                Some(d) => Some(self.existing("external_loads.data_file", d)?),
+                None => None,
+            };
+            let shown = l.file.display().to_string();
+            return external_loads::read_with_data(&xml, data.as_deref())
+                .map(Some)
+                .map_err(|e| self.err(Some(&shown), format!("external_loads: {e}")));
+        }
+        let Some(x) = setup.and_then(|s| s.external_loads_file.as_ref()) else {
+            return Ok(None);
+        };
+        let xml = self.setup_file("<external_loads_file>", x)?;
+        external_loads::read(&xml)
+            .map(Some)
+            .map_err(|e| self.err(None, format!("study.setup external loads: {e}")))
+    }
+
+    fn check_bodies(&self, model: &Model, loads: &ExternalLoads) -> Result<(), Error> {
+        for f in &loads.forces {
+            if model.body_index(&f.body).is_none() {
+                let names = model.skeleton.nodes.iter().map(|n| n.body.name.as_str());
+                return Err(self.err(
+                    None,
+                    format!(
+                        "external_loads: force '{}' is applied to body '{}', which the model \
+                         does not have{}",
+                        f.name,
+                        f.body,
+                        did_you_mean(&f.body, names)
+                    ),
+                ));
+            }
+        }
+        Ok(())
     }
 }
 

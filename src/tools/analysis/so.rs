@@ -48,62 +48,7 @@ impl Setup {
             .map(|c| c.name.clone())
             .collect();
         let muscles = muscles(&so, inputs)?;
-        let mut notes = Vec::new();
-        let mut defs = Vec::new();
-        if let Some(rel) = &spec.reserves.file {
-            let shown = rel.display().to_string();
-            let path = file.parent().unwrap_or(Path::new(".")).join(rel);
-            if !path.is_file() {
-                return Err(inputs.at(
-                    &shown,
-                    format!(
-                        "reserves.file: file '{shown}' not found ({})",
-                        path.display()
-                    ),
-                ));
-            }
-            let f = read_actuators(&path)
-                .and_then(|f| f.require_all_supported(&shown).map(|()| f))
-                .map_err(|e| inputs.at(&shown, format!("reserves.file: {e}")))?;
-            notes.extend(f.notes.iter().cloned());
-            defs.extend(f.actuators);
-        }
-        let mut weights = vec![1.0; defs.len()];
-        for r in &spec.reserves.actuators {
-            if model.coordinate_index(&r.coordinate).is_none() {
-                return Err(inputs.at(
-                    &r.coordinate,
-                    format!(
-                        "reserves.actuator: the model has no coordinate '{}'{}",
-                        r.coordinate,
-                        did_you_mean(&r.coordinate, coordinates.iter().map(String::as_str))
-                    ),
-                ));
-            }
-            defs.push(ActuatorDef {
-                name: r
-                    .name
-                    .clone()
-                    .unwrap_or_else(|| format!("{}_reserve", r.coordinate)),
-                optimal_force: r.optimal_force,
-                min_control: r.min_control,
-                max_control: r.max_control,
-                kind: ActuatorKind::Coordinate {
-                    coordinate: r.coordinate.clone(),
-                },
-            });
-            weights.push(r.weight);
-        }
-        let file_reserves = crate::tools::static_opt::reserves::ActuatorFile {
-            actuators: defs.clone(),
-            ..Default::default()
-        };
-        let mut reserves = file_reserves
-            .reserves(&coordinates)
-            .map_err(|e| inputs.invalid(format!("reserves: {e}")))?;
-        for (r, w) in reserves.iter_mut().zip(weights) {
-            r.weight = w;
-        }
+        let (defs, reserves, notes) = reserves(file, spec, inputs, &coordinates)?;
         crate::tools::static_opt::frames::check_actuator_bodies(model, &defs)
             .map_err(|e| inputs.invalid(format!("reserves: {e}")))?;
         let s = Self {
@@ -219,6 +164,77 @@ impl Setup {
         });
         Ok(outcome(&runs, solve_s))
     }
+}
+
+/// Actuator definitions (for the frames' columns), SO reserves, notes.
+type ResolvedReserves = (Vec<ActuatorDef>, Vec<Reserve>, Vec<String>);
+
+/// Reserve definitions (for the frames' columns), SO reserves and notes: the actuators file's
+/// then the `[[reserves.actuator]]` list's.
+fn reserves(
+    file: &Path,
+    spec: &AnalysisFile,
+    inputs: &Inputs,
+    coordinates: &[String],
+) -> Result<ResolvedReserves, Error> {
+    let model = &inputs.model;
+    let mut notes = Vec::new();
+    let mut defs = Vec::new();
+    if let Some(rel) = &spec.reserves.file {
+        let shown = rel.display().to_string();
+        let path = file.parent().unwrap_or(Path::new(".")).join(rel);
+        if !path.is_file() {
+            return Err(inputs.at(
+                &shown,
+                format!(
+                    "reserves.file: file '{shown}' not found ({})",
+                    path.display()
+                ),
+            ));
+        }
+        let f = read_actuators(&path)
+            .and_then(|f| f.require_all_supported(&shown).map(|()| f))
+            .map_err(|e| inputs.at(&shown, format!("reserves.file: {e}")))?;
+        notes.extend(f.notes.iter().cloned());
+        defs.extend(f.actuators);
+    }
+    let mut weights = vec![1.0; defs.len()];
+    for r in &spec.reserves.actuators {
+        if model.coordinate_index(&r.coordinate).is_none() {
+            return Err(inputs.at(
+                &r.coordinate,
+                format!(
+                    "reserves.actuator: the model has no coordinate '{}'{}",
+                    r.coordinate,
+                    did_you_mean(&r.coordinate, coordinates.iter().map(String::as_str))
+                ),
+            ));
+        }
+        defs.push(ActuatorDef {
+            name: r
+                .name
+                .clone()
+                .unwrap_or_else(|| format!("{}_reserve", r.coordinate)),
+            optimal_force: r.optimal_force,
+            min_control: r.min_control,
+            max_control: r.max_control,
+            kind: ActuatorKind::Coordinate {
+                coordinate: r.coordinate.clone(),
+            },
+        });
+        weights.push(r.weight);
+    }
+    let file_reserves = crate::tools::static_opt::reserves::ActuatorFile {
+        actuators: defs.clone(),
+        ..Default::default()
+    };
+    let mut reserves = file_reserves
+        .reserves(coordinates)
+        .map_err(|e| inputs.invalid(format!("reserves: {e}")))?;
+    for (r, w) in reserves.iter_mut().zip(weights) {
+        r.weight = w;
+    }
+    Ok((defs, reserves, notes))
 }
 
 /// SO muscles from the model, with the file's bounds and per-muscle overrides.
