@@ -244,3 +244,28 @@ pub fn spanned_coordinates(
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_off_moment_arms_become_structural_zeros() {
+        // nc = 3, nm = 2 (column-major: muscle 0 = [0..3], muscle 1 = [3..6]).
+        let frame = |r: [f64; 6]| FrameData {
+            moment_arms: r.to_vec(),
+            active_force: vec![1.0; 2],
+            ..Default::default()
+        };
+        let mut frames = vec![
+            frame([0.04, 1e-17, 0.0, 0.0, 0.0, 0.0]),
+            frame([0.05, -2e-17, 0.0, 0.0, 0.03, 1e-18]),
+        ];
+        let spans = spanned_coordinates(&mut frames, 3, 1e-10);
+        assert_eq!(spans, vec![Some(vec![0]), Some(vec![1])]);
+        assert_eq!(frames[0].moment_arms, [0.04, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        assert_eq!(frames[1].moment_arms, [0.05, 0.0, 0.0, 0.0, 0.03, 0.0]);
+        let mut none = vec![frame([0.0; 6])];
+        assert_eq!(spanned_coordinates(&mut none, 3, 1e-10), vec![None, None]);
+    }
+}
