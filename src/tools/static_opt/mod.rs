@@ -54,6 +54,7 @@ mod build;
 mod diagnose;
 mod fill;
 pub mod forces;
+pub mod frames;
 pub mod kkt;
 mod polish;
 pub mod report;
@@ -251,6 +252,23 @@ impl StaticOptimization {
     /// The cost exponent p.
     pub fn exponent(&self) -> f64 {
         self.settings.exponent
+    }
+}
+
+/// `x^e` for `x ≥ 0`, by multiplication for the integer exponents the costs use (p = 2, 3:
+/// e ∈ {0, 1, 2, 3}) and `powf` otherwise; bit-identical for those exponents' hot paths.
+#[inline]
+pub(crate) fn pow_nonneg(x: f64, e: f64) -> f64 {
+    if e == 0.0 {
+        1.0
+    } else if e == 1.0 {
+        x
+    } else if e == 2.0 {
+        x * x
+    } else if e == 3.0 {
+        x * x * x
+    } else {
+        x.powf(e)
     }
 }
 
