@@ -3,20 +3,10 @@
 //! body weight, the horizontal one is zero), static optimisation through the CLI, and the
 //! error messages of bad files (position, suggestion, exit code 2, nothing written).
 
+mod common;
+
+use common::cli::{root, sinew};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn sinew(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sinew"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("run sinew")
-}
 
 const COORDS: [&str; 10] = [
     "pelvis_tilt",

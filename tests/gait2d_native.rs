@@ -16,12 +16,10 @@
 //!   forward speed equal to the 1.2 m/s constraint.
 #![cfg(feature = "ipopt")]
 
-use std::path::PathBuf;
-use std::process::Command;
+mod common;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
+use common::cli::root;
+use std::process::Command;
 
 /// Column `name` (suffix match) of an OpenSim storage file: (time, values).
 fn column(file: &std::path::Path, name: &str) -> (Vec<f64>, Vec<f64>) {

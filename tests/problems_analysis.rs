@@ -12,21 +12,10 @@
 
 mod common;
 
+use common::cli::{root, sinew};
 use sinew::trajectory::storage;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn sinew(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sinew"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("run sinew")
-}
+use std::process::Output;
 
 fn tmp(tag: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("sinew-analysis-{tag}-{}", std::process::id()));

@@ -6,20 +6,8 @@
 
 mod common;
 
+use common::cli::{root, sinew};
 use std::path::PathBuf;
-use std::process::Command;
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn sinew(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_sinew"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("run sinew")
-}
 
 fn cmc_files() -> Vec<PathBuf> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(root().join("problems/cmc"))

@@ -6,20 +6,8 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn sinew(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_sinew"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("run sinew")
-}
+use common::cli::{root, sinew};
+use std::path::Path;
 
 /// Solve `file` coarsely; `also` lists result files expected besides the usual ones.
 fn run_coarse(file: &str, extra: &[&str], also: &[&str]) {
@@ -92,6 +80,12 @@ fn walking_file_errors_name_the_item() {
         "file = \"gait2d.model.toml\"",
         &format!("file = {:?}", model.display().to_string()),
     );
+    // The inserted `[[model.edit]]` header takes the line of `[walking]`; the error points
+    // at its `kind` line, one below.
+    let kind_line = src.lines().position(|l| l == "[walking]").unwrap() + 2;
+    let wled = format!(
+        "bad.toml:{kind_line}:1: unknown kind 'wled' in [[model.edit]] #1 (did you mean 'weld'?)"
+    );
     let cases = [
         (
             "coordinate = \"pelvis_tilt\"",
@@ -108,7 +102,7 @@ fn walking_file_errors_name_the_item() {
         (
             "[walking]",
             "[[model.edit]]\nkind = \"wled\"\n[walking]",
-            "bad.toml:15:1: unknown kind 'wled' in [[model.edit]] #1 (did you mean 'weld'?)",
+            wled.as_str(),
         ),
         (
             "[walking]",

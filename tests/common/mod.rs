@@ -1,6 +1,7 @@
 //! Small NLPs with known optima shared by the integration tests.
 #![allow(dead_code)]
 
+pub mod cli;
 pub mod shared;
 
 use sinew::nlp::{EvalResult, Nlp, Sparsity};

@@ -4,7 +4,9 @@
 //! further NUL-separated part is one `--set key=value` argument (so the corpus can mix plain
 //! problem files with override lists). The document is also read as a walking problem file;
 //! when that parses, its `[[model.edit]]` tables are applied to the gait2d model (edits must
-//! fail with an error, never panic, and leave a model whose evaluation does not panic).
+//! fail with an error, never panic, and leave a model whose evaluation does not panic). It is
+//! also read (parsed and validated) as an analysis file (inverse dynamics / static
+//! optimisation) and as a CMC file.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
@@ -47,6 +49,8 @@ fuzz_target!(|data: &[u8]| {
     let path = Path::new("fuzz.toml");
     let plain = parse(doc, path);
     edits(doc, path);
+    let _ = sinew::spec::parse_analysis(doc, path);
+    let _ = sinew::spec::cmc::parse(doc, path);
     let sets: Vec<Override> = parts.filter_map(|s| s.parse().ok()).collect();
     let resolved = parse_with(doc, path, &sets);
     if let Ok((p, text)) = &resolved {

@@ -1,0 +1,18 @@
+//! Running the `sinew` binary from integration tests.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+/// The repository root (problem files are given relative to it).
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Run `sinew args…` in the repository root and collect its output.
+pub fn sinew(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sinew"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("run sinew")
+}
