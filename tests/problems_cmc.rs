@@ -67,6 +67,16 @@ fn every_cmc_file_checks_and_runs_a_short_range() {
         for p in ["tracking_error.png", "excitations.png", "excitations.svg"] {
             assert!(out.join("plots").join(p).is_file(), "{file}: plots/{p}");
         }
+        // `sinew plot` redraws both figures from the run directory's files.
+        std::fs::remove_dir_all(out.join("plots")).unwrap();
+        let o = sinew(&["plot", out.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        for p in ["tracking_error.png", "excitations.png"] {
+            assert!(
+                out.join("plots").join(p).is_file(),
+                "{file}: sinew plot: plots/{p}"
+            );
+        }
         let resolved = std::fs::read_to_string(out.join("problem.toml")).unwrap();
         assert!(resolved.contains("final_time = 0.72"), "{resolved}");
         std::fs::remove_dir_all(&out).ok();

@@ -33,6 +33,12 @@ pub fn plot_run_dir(dir: &Path) -> Result<PlotReport, PlotError> {
             dir.file_name()
                 .map_or("run".into(), |n| n.to_string_lossy().into())
         });
+    if let Some(r) = crate::tools::cmc::plots::replot_run_dir(dir, &title) {
+        return r.map(|written| PlotReport {
+            written,
+            warnings: Vec::new(),
+        });
+    }
     let summary = std::fs::read_to_string(dir.join("summary.json"))
         .ok()
         .and_then(|s| serde_json::from_str::<serde_json::Value>(&s).ok());

@@ -4,11 +4,14 @@
 //! |------|-------|
 //! | `tracking_error` | `q_exp − q` per coordinate vs time (deg for rotations, mm for translations), with the RMS in the panel title |
 //! | `excitations` | excitation per muscle vs time (0–1); a reference's (e.g. OpenSim's CMC controls) dashed, with the Pearson r in the title |
+//!
+//! [`replot_run_dir`] draws the same figures again from a run directory's files
+//! (`<prefix>_cmc_summary.json`, `_pErr.sto`, `_controls.sto`), for `sinew plot`.
 
 use super::compare::pearson;
 use super::run::CmcResult;
 use crate::plot::{Figure, Line, LineStyle, Panel, PanelGrid, PlotError};
-use crate::trajectory::Trajectory;
+use crate::trajectory::{storage, Trajectory};
 use std::path::{Path, PathBuf};
 
 fn panel(title: String, y_label: &str, lines: Vec<Line>) -> Panel {
@@ -140,5 +143,94 @@ pub fn write_plots(
     let plots = dir.join("plots");
     let mut files = tracking_figure(run, title).save(&plots, "tracking_error")?;
     files.extend(excitation_figure(run, title, reference).save(&plots, "excitations")?);
+    Ok(files)
+}
+
+/// The figures of a CMC run directory redrawn from its files, or `None` when `dir` holds no
+/// `*_cmc_summary.json`. The reference overlay is not redrawn (its path is relative to the
+/// problem file, which the run directory does not keep).
+pub fn replot_run_dir(dir: &Path, title: &str) -> Option<Result<Vec<PathBuf>, PlotError>> {
+    let summary = std::fs::read_dir(dir).ok()?.find_map(|e| {
+        let name = e.ok()?.file_name().to_string_lossy().into_owned();
+        name.strip_suffix("_cmc_summary.json").map(str::to_string)
+    })?;
+    Some(replot(dir, &summary, title))
+}
+
+fn replot(dir: &Path, prefix: &str, title: &str) -> Result<Vec<PathBuf>, PlotError> {
+    let file_error = |path: PathBuf, message: String| PlotError::File { path, message };
+    let path = dir.join(format!("{prefix}_cmc_summary.json"));
+    let text =
+        std::fs::read_to_string(&path).map_err(|e| file_error(path.clone(), e.to_string()))?;
+    let s: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| file_error(path.clone(), e.to_string()))?;
+    let names = |key: &str, field: &str| -> Vec<(String, String)> {
+        let list = s
+            .get(key)
+            .and_then(|v| v.as_array())
+            .cloned()
+            .unwrap_or_default();
+        list.iter()
+            .filter_map(|t| {
+                let n = t.get(field)?.as_str()?.to_string();
+                let unit = t.get("unit").and_then(|u| u.as_str()).unwrap_or("");
+                Some((n, unit.to_string()))
+            })
+            .collect()
+    };
+    let tracking = names("tracking", "coordinate");
+    let reserves: Vec<String> = names("reserves", "reserve")
+        .into_iter()
+        .map(|r| r.0)
+        .collect();
+    let read = |suffix: &str| {
+        let p = dir.join(format!("{prefix}_{suffix}"));
+        storage::read(&p).map_err(|e| file_error(p.clone(), e.to_string()))
+    };
+    let (perr, controls) = (read("pErr.sto")?, read("controls.sto")?);
+    let pick = |t: &Trajectory, cols: &[usize]| -> Vec<Vec<f64>> {
+        t.values
+            .iter()
+            .map(|row| cols.iter().map(|&c| row[c]).collect())
+            .collect()
+    };
+    let coordinates: Vec<String> = tracking
+        .iter()
+        .filter(|(n, _)| perr.column_index(n).is_some())
+        .map(|(n, _)| n.clone())
+        .collect();
+    let cols: Vec<usize> = coordinates
+        .iter()
+        .filter_map(|n| perr.column_index(n))
+        .collect();
+    let muscles: Vec<String> = controls
+        .labels
+        .iter()
+        .filter(|l| !reserves.contains(l))
+        .cloned()
+        .collect();
+    let mcols: Vec<usize> = muscles
+        .iter()
+        .filter_map(|n| controls.column_index(n))
+        .collect();
+    let pe = CmcResult {
+        rotational: coordinates
+            .iter()
+            .map(|n| tracking.iter().any(|(m, u)| m == n && u == "deg"))
+            .collect(),
+        coordinates,
+        time: perr.time.clone(),
+        position_errors: pick(&perr, &cols),
+        ..CmcResult::default()
+    };
+    let plots = dir.join("plots");
+    let mut files = tracking_figure(&pe, title).save(&plots, "tracking_error")?;
+    let ex = CmcResult {
+        muscles,
+        time: controls.time.clone(),
+        controls: pick(&controls, &mcols),
+        ..CmcResult::default()
+    };
+    files.extend(excitation_figure(&ex, title, None).save(&plots, "excitations")?);
     Ok(files)
 }

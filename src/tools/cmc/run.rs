@@ -82,7 +82,7 @@ pub struct CmcFailure {
 /// What a run produced. Rows are the recorded times (the settled start, then each interval
 /// end); controls of row k are those applied over the interval ending at `time[k]` (row 0
 /// repeats the first interval's).
-#[derive(Clone, Debug, serde::Serialize)]
+#[derive(Clone, Debug, Default, serde::Serialize)]
 pub struct CmcResult {
     /// Coordinate names.
     pub coordinates: Vec<String>,
