@@ -128,6 +128,7 @@ fn main() {
 
 /// One evaluation of every NLP callback at the guess, per mesh size; fitted exponent.
 fn scaling(dir: &Path) {
+    let generic = std::env::args().any(|a| a == "--generic-hessian");
     let model = Arc::new(load_osim(dir.join("2D_gait.osim")).expect("model"));
     let inputs = TrackingInputs {
         coordinates: storage::read(&dir.join("referenceCoordinates.sto")).expect("coords"),
@@ -143,7 +144,10 @@ fn scaling(dir: &Path) {
         let dynamics = walking::dynamics(model.clone(), &Feet::gait2d()).expect("dynamics");
         let (phase, reference) =
             walking::tracking_phase(dynamics, &inputs, &WalkingOptions::gait2d()).expect("phase");
-        let settings = CollocationSettings::new(Scheme::HermiteSimpson, n);
+        let settings = CollocationSettings {
+            structured_hessian: !generic,
+            ..CollocationSettings::new(Scheme::HermiteSimpson, n)
+        };
         let mut nlp = Collocation::new(Ocp::new(phase), settings).expect("transcribe");
         nlp.set_guess_trajectory(&reference).expect("guess");
         let mut x = vec![0.0; nlp.num_variables()];
@@ -164,7 +168,8 @@ fn scaling(dir: &Path) {
         println!(
             "{}",
             serde_json::json!({"intervals": n, "variables": nv, "first_order_s": t_first,
-                "hessian_s": total - t_first, "evaluation_s": total})
+                "hessian_s": total - t_first, "evaluation_s": total,
+                "hessian": if generic { "generic" } else { "structured" }})
         );
         pts.push(((n as f64).ln(), total.ln()));
     }

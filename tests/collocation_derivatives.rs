@@ -138,6 +138,7 @@ fn check_with(scheme: Scheme, free_time: bool, sparsity: SparsityDetection) {
         sparsity,
         // Three threads over 7 (or 4) points: uneven chunks exercise the parallel paths.
         threads: 3,
+        structured_hessian: true,
     };
     let mut nlp = Collocation::new(Ocp::new(phase(free_time)), settings).unwrap();
     let x: Vec<f64> = (0..nlp.num_variables())

@@ -64,3 +64,39 @@ fn evaluations_do_not_allocate() {
         );
     }
 }
+
+/// The muscle-driven dynamics (structured residual Hessian, per-thread workspaces) on the
+/// repository's own gait model: no allocation once the workspaces exist.
+#[test]
+fn muscle_driven_evaluations_do_not_allocate() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let model = sinew::model::file::load(root.join("problems/gait2d/gait2d.model.toml")).unwrap();
+    let dynamics =
+        sinew::dynamics::musculoskeletal::MuscleDriven::new(std::sync::Arc::new(model)).unwrap();
+    let p = Phase::new("walk", dynamics, NoTerms)
+        .time(Bounds::fixed(0.0), Bounds::fixed(0.5))
+        .goal(Goal::effort(1.0, Exponent::Two));
+    let settings = CollocationSettings {
+        threads: 1,
+        ..CollocationSettings::new(Scheme::HermiteSimpson, 3)
+    };
+    let mut nlp = Collocation::new(Ocp::new(p), settings).unwrap();
+    let n = nlp.num_variables();
+    let mut x = vec![0.0; n];
+    nlp.initial_guess(&mut x);
+    for (i, v) in x.iter_mut().enumerate() {
+        *v += 0.01 * (i as f64).sin();
+    }
+    let lambda = vec![0.5; nlp.num_constraints()];
+    let mut bufs = [
+        vec![0.0; n],
+        vec![0.0; nlp.num_constraints()],
+        vec![0.0; nlp.jacobian_structure().nnz()],
+        vec![0.0; nlp.hessian_structure().nnz()],
+    ];
+    evaluate_all(&mut nlp, &x, &mut bufs, &lambda);
+    let before = alloc_count::allocations();
+    evaluate_all(&mut nlp, &x, &mut bufs, &lambda);
+    let allocs = alloc_count::allocations() - before;
+    assert_eq!(allocs, 0, "{allocs} allocations in 5 evaluations");
+}

@@ -77,6 +77,14 @@ fn path_forces_equal_moment_arms_times_force() {
 }
 
 fn tracking(intervals: usize) -> Option<Collocation<MuscleDriven, sinew::ocp::NoTerms>> {
+    tracking_with(intervals, true)
+}
+
+/// [`tracking`] with the residual Hessian structured (from the dynamics) or not.
+fn tracking_with(
+    intervals: usize,
+    structured_hessian: bool,
+) -> Option<Collocation<MuscleDriven, sinew::ocp::NoTerms>> {
     let m = model()?;
     let dir = shared("opensim/example2DWalking")?;
     let dynamics = walking::dynamics(m, &Feet::gait2d()).unwrap();
@@ -88,7 +96,10 @@ fn tracking(intervals: usize) -> Option<Collocation<MuscleDriven, sinew::ocp::No
     };
     let (phase, reference) =
         walking::tracking_phase(dynamics, &inputs, &WalkingOptions::gait2d()).unwrap();
-    let settings = CollocationSettings::new(Scheme::HermiteSimpson, intervals);
+    let settings = CollocationSettings {
+        structured_hessian,
+        ..CollocationSettings::new(Scheme::HermiteSimpson, intervals)
+    };
     let mut nlp = Collocation::new(Ocp::new(phase), settings).unwrap();
     nlp.set_guess_trajectory(&reference).unwrap();
     Some(nlp)
@@ -111,6 +122,43 @@ fn tracking_problem_derivatives_match_finite_differences() {
     // Contact (Hertz, E = 3e6) makes the Lagrangian stiff in pelvis_ty: central differences of
     // the gradient then carry ~1e-5 relative truncation error there (exact AD does not).
     assert!(rep.passed(1e-4), "{rep}");
+}
+
+/// The residual Hessian that `MuscleDriven` assembles from its parts (skeleton, paths,
+/// muscles, chain rule) equals hyper-dual passes over the whole point function, entry by
+/// entry, at a perturbed guess with random multipliers.
+#[test]
+fn structured_hessian_equals_whole_point_hyper_duals() {
+    let Some(mut a) = tracking_with(3, true) else {
+        return;
+    };
+    let Some(mut b) = tracking_with(3, false) else {
+        return;
+    };
+    let mut x = vec![0.0; a.num_variables()];
+    a.initial_guess(&mut x);
+    let mut seed = 11;
+    for v in x.iter_mut() {
+        *v += 0.02 * (lcg(&mut seed) - 0.5);
+    }
+    let lam: Vec<f64> = (0..a.num_constraints())
+        .map(|_| 2.0 * lcg(&mut seed) - 1.0)
+        .collect();
+    let nnz = a.hessian_structure().nnz();
+    assert_eq!(nnz, b.hessian_structure().nnz());
+    let (mut ha, mut hb) = (vec![0.0; nnz], vec![0.0; nnz]);
+    a.hessian_values(&x, 0.7, &lam, &mut ha).unwrap();
+    b.hessian_values(&x, 0.7, &lam, &mut hb).unwrap();
+    let scale = hb.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let (mut worst, mut at) = (0.0f64, 0);
+    for (k, (p, q)) in ha.iter().zip(&hb).enumerate() {
+        let e = (p - q).abs() / (1.0 + q.abs());
+        if e > worst {
+            (worst, at) = (e, k);
+        }
+    }
+    println!("largest |H| {scale:.3e}; worst relative difference {worst:.2e} at entry {at}");
+    assert!(worst < 1e-9, "entry {at}: {} vs {}", ha[at], hb[at]);
 }
 
 /// Probe: `SINEW_GAIT_N=50 cargo test --release --test gait2d probe -- --ignored --nocapture`.

@@ -12,6 +12,7 @@
 
 use super::muscle::path::{MusclePath, PathPoint};
 use super::skeleton::spatial::wrench_at_point;
+use super::skeleton::SkeletonData;
 use super::{Model, ModelData};
 use crate::scalar::Real;
 use nalgebra::Vector3;
@@ -21,26 +22,38 @@ impl Model {
     /// kinematics already in `d.skeleton` (after [`crate::model::skeleton::Skeleton::forward_velocities`]
     /// at `(q, v)`). Panics on polynomial-surrogate paths.
     pub fn path_lengths_and_speeds<T: Real>(&self, d: &mut ModelData<T>, q: &[T], v: &[T]) {
-        for (i, p) in self.paths.iter().enumerate() {
-            let MusclePath::Points(pp) = p else {
-                panic!("path_lengths_and_speeds: muscle {i} has a polynomial path");
-            };
-            let (mut l, mut s) = (T::zero(), T::zero());
-            let mut prev: Option<(Vector3<T>, Vector3<T>)> = None;
-            for pt in pp.points.iter().filter(|p| p.is_active(q)) {
-                let x = pt.position(&d.skeleton, q);
-                let xv = self.point_velocity(&d.skeleton, pt, q, v);
-                if let Some((y, yv)) = prev {
-                    let seg = x - y;
-                    let len = seg.norm();
-                    l += len;
-                    s += seg.dot(&(xv - yv)) / len;
-                }
-                prev = Some((x, xv));
-            }
-            d.lengths[i] = l;
-            d.speeds[i] = s;
+        for i in 0..self.paths.len() {
+            (d.lengths[i], d.speeds[i]) = self.path_length_and_speed(&d.skeleton, i, q, v);
         }
+    }
+
+    /// Length and lengthening speed of path `i` from the kinematics in `sk` (after
+    /// [`crate::model::skeleton::Skeleton::forward_velocities`] at `(q, v)`). Panics on a
+    /// polynomial-surrogate path.
+    pub fn path_length_and_speed<T: Real>(
+        &self,
+        sk: &SkeletonData<T>,
+        i: usize,
+        q: &[T],
+        v: &[T],
+    ) -> (T, T) {
+        let MusclePath::Points(pp) = &self.paths[i] else {
+            panic!("path_length_and_speed: muscle {i} has a polynomial path");
+        };
+        let (mut l, mut s) = (T::zero(), T::zero());
+        let mut prev: Option<(Vector3<T>, Vector3<T>)> = None;
+        for pt in pp.points.iter().filter(|p| p.is_active(q)) {
+            let x = pt.position(sk, q);
+            let xv = self.point_velocity(sk, pt, q, v);
+            if let Some((y, yv)) = prev {
+                let seg = x - y;
+                let len = seg.norm();
+                l += len;
+                s += seg.dot(&(xv - yv)) / len;
+            }
+            prev = Some((x, xv));
+        }
+        (l, s)
     }
 
     /// Apply tendon forces `forces` (N, one per muscle) along the paths: body wrenches are

@@ -65,6 +65,26 @@ pub trait PhaseDynamics: Send + Sync {
     fn xdot<T: Real>(&self, x: &[T], u: &[T], p: &[T], xdot: &mut [T]);
     /// Implicit residuals `F(x, ẋ, u, p)` into `r` (len `n_residual`).
     fn residual<T: Real>(&self, _x: &[T], _xdot: &[T], _u: &[T], _p: &[T], _r: &mut [T]) {}
+    /// Whether [`Self::add_residual_hessian`] is implemented. The transcription then takes
+    /// the residual's curvature from it instead of from hyper-dual passes over the whole
+    /// point function.
+    fn has_residual_hessian(&self) -> bool {
+        false
+    }
+    /// Add `Σ_k w_k ∇²_ζ F_k(x, f(x, u, p), u, p)` over `ζ = (x, u, p)` to the dense
+    /// row-major matrix `h` (leading dimension `ld`, both triangles), exactly. Called only
+    /// when [`Self::has_residual_hessian`] holds; must not allocate after its first call
+    /// on a thread.
+    fn add_residual_hessian(
+        &self,
+        _x: &[f64],
+        _u: &[f64],
+        _p: &[f64],
+        _w: &[f64],
+        _h: &mut [f64],
+        _ld: usize,
+    ) {
+    }
 }
 
 /// An explicit system `ẋ = f(x, u)` from [`crate::dynamics::Dynamics`] (no parameters).

@@ -48,6 +48,10 @@ pub struct CollocationSettings {
     pub sparsity: SparsityDetection,
     /// Threads evaluating the point constraints and Jacobians (1 = the calling thread only).
     pub threads: usize,
+    /// Take the residual's Hessian from the dynamics when it offers one
+    /// ([`crate::ocp::PhaseDynamics::has_residual_hessian`]); `false` differentiates the whole
+    /// point function by hyper-dual passes (a reference for tests and benchmarks).
+    pub structured_hessian: bool,
 }
 
 /// Threads used by default: the machine's available parallelism (at most 8).
@@ -63,6 +67,7 @@ impl Default for CollocationSettings {
             scale_variables: false,
             sparsity: SparsityDetection::Probed,
             threads: default_threads(),
+            structured_hessian: true,
         }
     }
 }
@@ -76,6 +81,7 @@ impl CollocationSettings {
             scale_variables: false,
             sparsity: SparsityDetection::Probed,
             threads: default_threads(),
+            structured_hessian: true,
         }
     }
 }
@@ -102,13 +108,27 @@ pub(super) struct Workspace {
 }
 
 /// Buffers of one evaluation thread.
-#[derive(Default)]
 pub(super) struct ThreadWorkspace {
     pub ad: AdWorkspace,
     pub zeta: Vec<f64>,
     pub hess: Vec<f64>,
     pub wa: Vec<f64>,
     pub wb: Vec<f64>,
+    /// Model outputs at the current point.
+    pub y: [f64; super::point::MAX_OUTPUTS],
+}
+
+impl Default for ThreadWorkspace {
+    fn default() -> Self {
+        Self {
+            ad: AdWorkspace::default(),
+            zeta: Vec::new(),
+            hess: Vec::new(),
+            wa: Vec::new(),
+            wb: Vec::new(),
+            y: [0.0; super::point::MAX_OUTPUTS],
+        }
+    }
 }
 
 impl ThreadWorkspace {

@@ -12,6 +12,13 @@
 //!
 //! `φ_j` is differentiated over `(ζ_j, T)` when a time is free (its weights are affine in
 //! `T`, see [`crate::ad::AdWorkspace::weighted_hessian`]) and over `ζ_j` otherwise.
+//!
+//! Hessian passes go over the block pairs of the point pattern ([`super::pattern`]). When the
+//! dynamics supplies its residual's Hessian
+//! ([`crate::ocp::PhaseDynamics::add_residual_hessian`], e.g. the muscle-driven dynamics
+//! assembled from skeleton, path and muscle parts), the passes skip the residual and cover
+//! only the pairs where the rest of `φ_j` has curvature; passes where output-tracking terms
+//! have none also take the model outputs as constants. The dynamics then adds `Σ λ_k ∇²F_k`.
 
 use super::assemble::{columns, time_cols};
 use super::collocation::{ThreadWorkspace, Workspace};
@@ -60,6 +67,7 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             refs: &self.refs[j * self.n_ref..(j + 1) * self.n_ref],
             outputs,
             residual: true,
+            fixed_outputs: None,
         }
     }
 
@@ -277,6 +285,37 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         let n = nzeta + usize::from(free);
         let (z, wa, wb) = (&t.zeta[..n], &t.wa[..m], &t.wb[..m]);
         let h = &mut t.hess[..n * n];
+        if self.settings.structured_hessian && self.dynamics.has_residual_hessian() {
+            h.iter_mut().for_each(|v| *v = 0.0);
+            let rest = PointFn {
+                residual: false,
+                ..f
+            };
+            let blocks = Some(&self.pattern.rest[..]);
+            t.ad.weighted_hessian_blocks(&rest, z, (wa, wb), free, blocks, h);
+            let (x, up) = z[..nzeta].split_at(d.nx);
+            let (u, p) = up.split_at(d.nu);
+            if !self.pattern.rest_plain.is_empty() {
+                // Output-tracking terms (if any) take the model outputs as constants here.
+                let ny = self.dynamics.n_outputs();
+                let fixed = if self.phase.tracking.iter().any(|g| g.outputs) {
+                    self.dynamics.outputs(x, u, p, &mut t.y[..ny]);
+                    Some(&t.y[..ny])
+                } else {
+                    None
+                };
+                let plain = PointFn {
+                    fixed_outputs: fixed,
+                    ..rest
+                };
+                let blocks = Some(&self.pattern.rest_plain[..]);
+                t.ad.weighted_hessian_blocks(&plain, z, (wa, wb), free, blocks, h);
+            }
+            let nr = self.phase.residual_names.len();
+            let w = &wa[d.nx..d.nx + nr];
+            self.dynamics.add_residual_hessian(x, u, p, w, h, n);
+            return n;
+        }
         let full = Some(&self.pattern.blocks[..]);
         t.ad.weighted_hessian_blocks(&f, z, (wa, wb), free, full, h);
         if !self.pattern.light.is_empty() {

@@ -9,7 +9,7 @@
 //! vanishes on whole regions (hard switches, underflowing exponentials) should use
 //! [`SparsityDetection::Dense`].
 
-use super::point::Outputs;
+use super::point::{Outputs, PointFn};
 use super::Collocation;
 use crate::ocp::{PhaseDynamics, PhaseTerms};
 
@@ -39,6 +39,13 @@ pub struct PointPattern {
     /// The other pairs holding an entry: their passes skip the dynamics residual (the
     /// expensive part of a muscle-driven point), whose Hessian is zero there.
     pub light: Vec<(usize, usize)>,
+    /// Pairs holding an entry of the Hessian of everything but the residual: the passes
+    /// (skipping the residual) when the dynamics adds the residual's Hessian itself
+    /// ([`crate::ocp::PhaseDynamics::add_residual_hessian`]).
+    pub rest: Vec<(usize, usize)>,
+    /// The pairs of `rest` (moved out of it) where the output-tracking terms have no entry:
+    /// their passes take the model outputs as constants.
+    pub rest_plain: Vec<(usize, usize)>,
 }
 
 impl PointPattern {
@@ -52,17 +59,18 @@ impl PointPattern {
         } else {
             Vec::new()
         };
-        Self::with_blocks(vec![true; m_con * nzeta], hess, time, nzeta, None)
+        Self::with_blocks(vec![true; m_con * nzeta], hess, time, nzeta, [None; 3])
     }
 
     /// `residual = (mask, nt)`: `mask[a * nt + b]` tells whether the residual's Hessian has
-    /// entry `(a, b)` (`None`: assume everywhere).
+    /// entry `(a, b)` (`None`: assume everywhere); `rest` the same for everything else,
+    /// `outputs` for the output-tracking terms.
     fn with_blocks(
         jac: Vec<bool>,
         hess: Vec<(usize, usize)>,
         time: Vec<usize>,
         nzeta: usize,
-        residual: Option<(&[bool], usize)>,
+        [residual, rest, outputs]: [Option<(&[bool], usize)>; 3],
     ) -> Self {
         let h = crate::ad::HESS_CHUNK;
         let mut blocks: Vec<(usize, usize)> = hess
@@ -72,19 +80,26 @@ impl PointPattern {
             .collect();
         blocks.sort_unstable();
         blocks.dedup();
-        let needs_residual = |&(bi, bj): &(usize, usize)| match residual {
+        let holds = |m: Option<(&[bool], usize)>, (bi, bj): (usize, usize)| match m {
             None => true,
             Some((mask, nt)) => (bi * h..((bi + 1) * h).min(nt)).any(|a| {
                 (bj * h..((bj + 1) * h).min(nt)).any(|b| mask[a * nt + b] || mask[b * nt + a])
             }),
         };
-        let (blocks, light) = blocks.into_iter().partition(needs_residual);
+        let (rest, rest_plain) = blocks
+            .iter()
+            .copied()
+            .filter(|&p| holds(rest, p))
+            .partition(|&p| holds(outputs, p));
+        let (blocks, light) = blocks.into_iter().partition(|&p| holds(residual, p));
         Self {
             jac,
             hess,
             time,
             blocks,
             light,
+            rest,
+            rest_plain,
         }
     }
 }
@@ -113,7 +128,14 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         }
         let nt = nzeta + usize::from(free);
         let (mut jmask, mut hmask) = (vec![false; d.m_con * nzeta], vec![false; nt * nt]);
-        let mut rmask = vec![false; nt * nt];
+        let (mut rmask, mut omask) = (vec![false; nt * nt], vec![false; nt * nt]);
+        let mut ymask = vec![false; nt * nt];
+        // Integrand slots of output-tracking goals (after the effort goals).
+        let ne = self.phase.effort.len();
+        let yslots: Vec<usize> = (self.phase.tracking.iter().enumerate())
+            .filter(|(_, t)| t.outputs)
+            .map(|(k, _)| d.m_con + ne + k)
+            .collect();
         let nr = self.phase.residual_names.len();
         let mut ws = std::mem::take(&mut self.ws);
         let mut rng = Lcg(0x5eed);
@@ -154,6 +176,34 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             for (k, v) in ws.hess[..nt * nt].iter().enumerate() {
                 rmask[k] |= *v != 0.0;
             }
+            // Everything else (the residual skipped).
+            for k in 0..m {
+                let residual = (d.nx..d.nx + nr).contains(&k);
+                ws.wa[k] = if residual { 0.0 } else { 0.5 + rng.next() };
+                ws.wb[k] = if residual { 0.0 } else { 0.5 + rng.next() };
+            }
+            let f = PointFn {
+                residual: false,
+                ..self.point_fn(j, Outputs::All)
+            };
+            let (wa, wb) = (&ws.wa[..m], &ws.wb[..m]);
+            ws.ad
+                .weighted_hessian(&f, z, wa, wb, free, &mut ws.hess[..nt * nt]);
+            for (k, v) in ws.hess[..nt * nt].iter().enumerate() {
+                omask[k] |= *v != 0.0;
+            }
+            // The output-tracking terms alone.
+            for k in 0..m {
+                let y = yslots.contains(&k);
+                ws.wa[k] = if y { 0.5 + rng.next() } else { 0.0 };
+                ws.wb[k] = if y { 0.5 + rng.next() } else { 0.0 };
+            }
+            let (wa, wb) = (&ws.wa[..m], &ws.wb[..m]);
+            ws.ad
+                .weighted_hessian(&f, z, wa, wb, free, &mut ws.hess[..nt * nt]);
+            for (k, v) in ws.hess[..nt * nt].iter().enumerate() {
+                ymask[k] |= *v != 0.0;
+            }
         }
         self.ws = ws;
         let hess = (0..nzeta)
@@ -165,7 +215,8 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         } else {
             Vec::new()
         };
-        PointPattern::with_blocks(jmask, hess, time, nzeta, Some((&rmask, nt)))
+        let masks = [&rmask, &omask, &ymask].map(|m| Some((&m[..], nt)));
+        PointPattern::with_blocks(jmask, hess, time, nzeta, masks)
     }
 
     /// A probe value for column `col` (local input `a`): inside finite interior bounds, or

@@ -73,6 +73,9 @@ pub struct PointFn<'a, D, U> {
     /// Whether to evaluate the dynamics residual (zeros otherwise: for Hessian passes over
     /// inputs where its second derivatives vanish).
     pub residual: bool,
+    /// Model outputs to use as constants instead of evaluating them (for Hessian passes over
+    /// inputs where the output-tracking terms have no second derivatives).
+    pub fixed_outputs: Option<&'a [f64]>,
 }
 
 impl<D: PhaseDynamics, U: PhaseTerms> PointFn<'_, D, U> {
@@ -95,7 +98,10 @@ impl<D: PhaseDynamics, U: PhaseTerms> PointFn<'_, D, U> {
         let ny = self.dynamics.n_outputs();
         if self.phase.tracking.iter().any(|t| t.outputs) {
             assert!(ny <= MAX_OUTPUTS, "at most {MAX_OUTPUTS} model outputs");
-            self.dynamics.outputs(x, u, p, &mut y[..ny]);
+            match self.fixed_outputs {
+                Some(v) => y.iter_mut().zip(v).for_each(|(y, &v)| *y = T::c(v)),
+                None => self.dynamics.outputs(x, u, p, &mut y[..ny]),
+            }
         }
         let mut r = 0;
         for t in &self.phase.tracking {

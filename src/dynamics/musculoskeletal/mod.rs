@@ -26,6 +26,7 @@
 //! Outputs (for output-tracking goals): the summed contact force of each contact group,
 //! `<group>/force_x|y|z` (N, ground frame, force of the ground on the model).
 
+mod hessian;
 mod scratch;
 
 use crate::model::muscle::set::{MtKinematics, MuscleSetData};
@@ -73,6 +74,7 @@ pub struct MuscleDriven {
     compliant: Vec<usize>,
     groups: Vec<ContactGroup>,
     coordinate_paths: Vec<String>,
+    plan: hessian::Plan,
     owner: u64,
 }
 
@@ -83,6 +85,7 @@ impl Clone for MuscleDriven {
             compliant: self.compliant.clone(),
             groups: self.groups.clone(),
             coordinate_paths: self.coordinate_paths.clone(),
+            plan: self.plan.clone(),
             owner: scratch::new_owner(),
         }
     }
@@ -121,11 +124,13 @@ impl MuscleDriven {
             .filter(|&i| model.muscles.muscles[i].params.tendon != TendonModel::Rigid)
             .collect();
         let coordinate_paths = coordinate_paths(&model);
+        let plan = hessian::Plan::new(&model);
         Ok(Self {
             model,
             compliant,
             groups: Vec::new(),
             coordinate_paths,
+            plan,
             owner: scratch::new_owner(),
         })
     }
@@ -340,6 +345,20 @@ impl PhaseDynamics for MuscleDriven {
                 }
             },
         )
+    }
+    fn has_residual_hessian(&self) -> bool {
+        true
+    }
+    fn add_residual_hessian(
+        &self,
+        x: &[f64],
+        u: &[f64],
+        _p: &[f64],
+        w: &[f64],
+        h: &mut [f64],
+        ld: usize,
+    ) {
+        self.add_structured_hessian(x, u, w, h, ld);
     }
     fn n_outputs(&self) -> usize {
         3 * self.groups.len()

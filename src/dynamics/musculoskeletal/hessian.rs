@@ -1,0 +1,495 @@
+//! The exact Hessian of [`MuscleDriven`]'s weighted residual, assembled from its parts.
+//!
+//! Hyper-dual passes over every block pair of a point's ~70 inputs evaluate the whole model
+//! (kinematics, contact, every path and muscle, RNEA) about 25 times with 81-wide numbers.
+//! The weighted residual has far more structure than that. With weights λ on the
+//! inverse-dynamics rows and μ on the tendon-equilibrium rows, and since a path's generalised
+//! force is `−F_T ∂ℓ/∂q` (virtual work, see [`crate::model::loads`]) so that
+//! `λᵀ(∂ℓ/∂q) F_T = F_T ℓ̇(q; λ)`:
+//!
+//! ```text
+//! Λ = λᵀ[ID(q, v, w; contact(q, v)) − τ_limit(q, v)]                     skeleton part S(q, v, w)
+//!   + Σ_i F_T,i(a_i, s_i, ṡ_i, ℓ_i, ℓ̇_i) ℓ̇_i(q; λ) + μ_i E_i(a_i, s_i, ṡ_i, ℓ_i, ℓ̇_i)   muscle parts
+//!   − λᵀ τ_act(u_act)                                                       linear: no curvature
+//! ```
+//!
+//! with `ℓ_i(q)` the path length, `ℓ̇_i(q, v)` its lengthening speed and `ℓ̇_i(q; λ)` that
+//! speed at generalised velocity λ; `s_i, ṡ_i` exist for compliant tendons only. A path's
+//! `y_i = (ℓ, ℓ̇, ℓ̇(·; λ))` depends only on the coordinates `C_i` of the joints between the
+//! bodies it touches (the joints above their common ancestor move the whole path rigidly)
+//! and on those driving its moving points. So:
+//!
+//! * the skeleton part takes hyper-dual passes over the block pairs of `(q, v, w)` that hold
+//!   an entry (S is linear in `w`, and `w` never meets `v`);
+//! * the paths take one hyper-dual pass per *packed* set of at most four coordinates (eight
+//!   seeded inputs `q_c, v_c`): every muscle whose `C_i` lies inside a pass reads the value,
+//!   gradient and Hessian of its `y_i` there, and only those paths are evaluated;
+//! * each muscle's `g_i(z)`, `z = (a, s, ṡ, y)`, takes one pass over at most six inputs;
+//! * the chain rule joins them: `∇²Φ_i = Jᵀ ∇²g J + Σ_k (∂g/∂y_k) ∇²y_k`, `J = ∂z/∂ζ`.
+//!
+//! Every term is exact; `tests/muscle_hessian.rs` compares the sum with hyper-dual passes over
+//! the whole residual and with finite differences of its exact gradient.
+
+use super::{scratch, MuscleDriven, Work};
+use crate::ad::{AdWorkspace, VectorFunction, HESS_CHUNK};
+use crate::model::muscle::path::{MusclePath, PathPoint};
+use crate::model::muscle::TendonModel;
+use crate::model::Model;
+use crate::ocp::PhaseDynamics;
+use crate::scalar::Real;
+use nalgebra::{Const, SMatrix, SVector, U1};
+use num_dual::{Derivative, HyperDualSVec64};
+use std::collections::BTreeSet;
+
+const H: usize = HESS_CHUNK;
+type HD = HyperDualSVec64<H, H>;
+
+/// One hyper-dual pass over path inputs: local ids `c` (q_c) and `nq + c` (v_c).
+#[derive(Clone, Debug)]
+struct PathPass {
+    /// Inputs seeded in ε₁ (at most [`H`]).
+    e1: Vec<usize>,
+    /// Inputs seeded in ε₂.
+    e2: Vec<usize>,
+    /// Muscles read from this pass.
+    muscles: Vec<usize>,
+}
+
+/// What the structured Hessian evaluates, fixed per model.
+#[derive(Clone, Debug)]
+pub(super) struct Plan {
+    /// `C_i` per muscle (coordinate indices; `nq = nv`).
+    coords: Vec<Vec<usize>>,
+    /// Offset of muscle `i`'s gradient (`3 · 2|C_i|`) and Hessian (`3 · (2|C_i|)²`) storage.
+    offsets: Vec<(usize, usize)>,
+    passes: Vec<PathPass>,
+    /// Block pairs over the skeleton part's inputs `(q, v, w)`.
+    skeleton_blocks: Vec<(usize, usize)>,
+}
+
+impl Plan {
+    pub(super) fn new(model: &Model) -> Self {
+        let nq = model.nq();
+        let coords: Vec<Vec<usize>> = (0..model.nm())
+            .map(|i| path_coordinates(model, i))
+            .collect();
+        let mut offsets = Vec::with_capacity(coords.len());
+        let (mut og, mut oh) = (0, 0);
+        for c in &coords {
+            offsets.push((og, oh));
+            og += 3 * 2 * c.len();
+            oh += 3 * 4 * c.len() * c.len();
+        }
+        // Pack the small sets into shared passes, largest first.
+        let mut order: Vec<usize> = (0..coords.len()).collect();
+        order.sort_by_key(|&i| std::cmp::Reverse(coords[i].len()));
+        let mut packed: Vec<(BTreeSet<usize>, Vec<usize>)> = Vec::new();
+        let mut passes = Vec::new();
+        for i in order {
+            let c = &coords[i];
+            if 2 * c.len() <= H {
+                let fits = packed
+                    .iter_mut()
+                    .find(|(set, _)| set.union(&c.iter().copied().collect()).count() * 2 <= H);
+                match fits {
+                    Some((set, ms)) => {
+                        set.extend(c.iter().copied());
+                        ms.push(i);
+                    }
+                    None => packed.push((c.iter().copied().collect(), vec![i])),
+                }
+            } else {
+                // A path over more than four coordinates: its own block pairs.
+                let ins: Vec<usize> = c.iter().copied().chain(c.iter().map(|&k| nq + k)).collect();
+                let chunks: Vec<&[usize]> = ins.chunks(H).collect();
+                for (bi, a) in chunks.iter().enumerate() {
+                    for b in &chunks[bi..] {
+                        passes.push(PathPass {
+                            e1: a.to_vec(),
+                            e2: b.to_vec(),
+                            muscles: vec![i],
+                        });
+                    }
+                }
+            }
+        }
+        for (set, muscles) in packed {
+            let e: Vec<usize> = set
+                .iter()
+                .copied()
+                .chain(set.iter().map(|&k| nq + k))
+                .collect();
+            passes.push(PathPass {
+                e1: e.clone(),
+                e2: e,
+                muscles,
+            });
+        }
+        // Skeleton part over z = (q, v, w): entries q·q, q·v, v·v, q·w.
+        let nv = model.nv();
+        let group = |k: usize| k / nv; // 0 = q, 1 = v, 2 = w
+        let needed = |a: usize, b: usize| {
+            let (ga, gb) = (group(a), group(b));
+            !(ga == 2 && gb != 0 || gb == 2 && ga != 0)
+        };
+        let nb = (3 * nv).div_ceil(H);
+        let mut skeleton_blocks = Vec::new();
+        for bi in 0..nb {
+            for bj in bi..nb {
+                let ra = bi * H..((bi + 1) * H).min(3 * nv);
+                if ra
+                    .clone()
+                    .any(|a| (bj * H..((bj + 1) * H).min(3 * nv)).any(|b| needed(a, b)))
+                {
+                    skeleton_blocks.push((bi, bj));
+                }
+            }
+        }
+        Self {
+            coords,
+            offsets,
+            passes,
+            skeleton_blocks,
+        }
+    }
+}
+
+/// The coordinates path `i` depends on: the joints between each of its bodies and their
+/// deepest common ancestor, and the coordinates driving its moving points.
+fn path_coordinates(model: &Model, i: usize) -> Vec<usize> {
+    let sk = &model.skeleton;
+    let MusclePath::Points(pp) = &model.paths[i] else {
+        return (0..model.nv()).collect();
+    };
+    let chain = |mut b: usize| {
+        let mut out = vec![b];
+        while b != 0 {
+            b = sk.nodes[b].parent;
+            out.push(b);
+        }
+        out
+    };
+    let bodies: Vec<usize> = pp.points.iter().map(PathPoint::body).collect();
+    let chains: Vec<Vec<usize>> = bodies.iter().map(|&b| chain(b)).collect();
+    let common = chains
+        .first()
+        .and_then(|c0| {
+            c0.iter()
+                .find(|a| chains.iter().all(|c| c.contains(a)))
+                .copied()
+        })
+        .unwrap_or(0);
+    let mut set = BTreeSet::new();
+    for c in &chains {
+        for &b in c.iter().take_while(|&&b| b != common) {
+            let (_, _, v0, nv) = sk.joint_range(b);
+            set.extend(v0..v0 + nv);
+        }
+    }
+    for p in &pp.points {
+        if let PathPoint::Moving { location, .. } = p {
+            set.extend(location.iter().map(|c| c.coordinate));
+        }
+    }
+    set.into_iter().collect()
+}
+
+/// Reusable buffers of one thread.
+pub(super) struct HessWork {
+    ad: AdWorkspace,
+    data: crate::model::ModelData<HD>,
+    zs: Vec<f64>,
+    hs: Vec<f64>,
+    qh: Vec<HD>,
+    vh: Vec<HD>,
+    lh: Vec<HD>,
+    tmp: Vec<(HD, HD)>,
+    yval: Vec<[f64; 3]>,
+    ygrad: Vec<f64>,
+    yhess: Vec<f64>,
+    idx: Vec<usize>,
+    jac: Vec<f64>,
+    loc: Vec<f64>,
+}
+
+impl HessWork {
+    fn new(md: &MuscleDriven) -> Self {
+        let m = &*md.model;
+        let (nq, nm) = (m.nq(), m.nm());
+        let p = &md.plan;
+        let (ng, nh) = p.coords.iter().fold((0, 0), |(g, h), c| {
+            (g + 6 * c.len(), h + 12 * c.len() * c.len())
+        });
+        let nl = 3 + 2 * p.coords.iter().map(Vec::len).max().unwrap_or(0);
+        Self {
+            ad: AdWorkspace::new(),
+            data: m.create_data(),
+            zs: vec![0.0; 3 * nq],
+            hs: vec![0.0; 9 * nq * nq],
+            qh: vec![HD::from_re(0.0); nq],
+            vh: vec![HD::from_re(0.0); nq],
+            lh: vec![HD::from_re(0.0); nq],
+            tmp: vec![(HD::from_re(0.0), HD::from_re(0.0)); nm],
+            yval: vec![[0.0; 3]; nm],
+            ygrad: vec![0.0; ng],
+            yhess: vec![0.0; nh],
+            idx: vec![0; nl],
+            jac: vec![0.0; 6 * nl],
+            loc: vec![0.0; nl * nl],
+        }
+    }
+}
+
+/// The skeleton part `S(q, v, w)` as a one-output function of `z = (q, v, w)`.
+struct SkeletonPart<'a> {
+    md: &'a MuscleDriven,
+    lambda: &'a [f64],
+}
+
+impl VectorFunction for SkeletonPart<'_> {
+    fn n_in(&self) -> usize {
+        3 * self.md.model.nv()
+    }
+    fn n_out(&self) -> usize {
+        1
+    }
+    fn eval<T: Real>(&self, z: &[T], out: &mut [T]) {
+        let m = &*self.md.model;
+        let nv = m.nv();
+        let (q, rest) = z.split_at(nv);
+        let (v, w) = rest.split_at(nv);
+        scratch::with(
+            self.md.owner,
+            || self.md.work::<T>(),
+            |wk: &mut Work<T>| {
+                m.contact_forces(&mut wk.data, q, v);
+                wk.tau.iter_mut().for_each(|t| *t = T::zero());
+                for l in &m.limits {
+                    l.apply(q, v, &mut wk.tau);
+                }
+                let d = &mut wk.data;
+                let tau_id = m
+                    .skeleton
+                    .inverse_dynamics_prepared(&mut d.skeleton, w, &d.f_ext);
+                let mut s = T::zero();
+                for ((&t, &lim), &l) in tau_id.iter().zip(&wk.tau).zip(self.lambda) {
+                    s += (t - lim) * l;
+                }
+                out[0] = s;
+            },
+        )
+    }
+}
+
+fn seed(v: f64, slot1: Option<usize>, slot2: Option<usize>) -> HD {
+    let mut x = HD::from_re(v);
+    if let Some(k) = slot1 {
+        x.eps1 = Derivative::derivative_generic(Const::<H>, U1, k);
+    }
+    if let Some(k) = slot2 {
+        x.eps2 = Derivative::derivative_generic(U1, Const::<H>, k);
+    }
+    x
+}
+
+impl MuscleDriven {
+    /// See the module docs. `w = [λ (nv) | μ (compliant muscles)]`.
+    pub(super) fn add_structured_hessian(
+        &self,
+        x: &[f64],
+        u: &[f64],
+        w: &[f64],
+        h: &mut [f64],
+        ld: usize,
+    ) {
+        scratch::with(
+            self.owner,
+            || HessWork::new(self),
+            |hw| self.structured_hessian(hw, x, u, w, h, ld),
+        )
+    }
+
+    fn structured_hessian(
+        &self,
+        hw: &mut HessWork,
+        x: &[f64],
+        u: &[f64],
+        w: &[f64],
+        h: &mut [f64],
+        ld: usize,
+    ) {
+        let m = &*self.model;
+        let (nq, nm, na) = (m.nq(), m.nm(), m.actuators.len());
+        let nx = self.nx();
+        let (lambda, mu) = w.split_at(nq);
+        let col_w = nx + nm + na;
+        // Skeleton part.
+        let n3 = 3 * nq;
+        hw.zs[..nq].copy_from_slice(&x[..nq]);
+        hw.zs[nq..2 * nq].copy_from_slice(&x[nq..2 * nq]);
+        hw.zs[2 * nq..].copy_from_slice(&u[nm + na..nm + na + nq]);
+        hw.hs.iter_mut().for_each(|v| *v = 0.0);
+        let part = SkeletonPart { md: self, lambda };
+        let blocks = Some(&self.plan.skeleton_blocks[..]);
+        hw.ad
+            .weighted_hessian_blocks(&part, &hw.zs, (&[1.0], &[0.0]), false, blocks, &mut hw.hs);
+        let zcol = |k: usize| if k < 2 * nq { k } else { col_w + k - 2 * nq };
+        for a in 0..n3 {
+            for b in 0..n3 {
+                let v = hw.hs[a * n3 + b];
+                if v != 0.0 {
+                    h[zcol(a) * ld + zcol(b)] += v;
+                }
+            }
+        }
+        // Paths.
+        for pass in &self.plan.passes {
+            self.path_pass(hw, pass, x, lambda);
+        }
+        // Muscles and the chain rule.
+        let mut k_compliant = 0;
+        for i in 0..nm {
+            let compliant = m.muscles.muscles[i].params.tendon != TendonModel::Rigid;
+            let ns = if compliant { 3 } else { 1 };
+            let c = &self.plan.coords[i];
+            let np = 2 * c.len();
+            let nl = ns + np;
+            let nz = ns + 3;
+            // Local ζ columns: muscle inputs, then q_C, v_C.
+            hw.idx[0] = 2 * nq + i;
+            if compliant {
+                hw.idx[1] = 2 * nq + nm + k_compliant;
+                hw.idx[2] = col_w + nq + k_compliant;
+            }
+            for (t, &cc) in c.iter().enumerate() {
+                hw.idx[ns + t] = cc;
+                hw.idx[ns + c.len() + t] = nq + cc;
+            }
+            // g over z = (a, [s, ṡ], ℓ, ℓ̇, ℓ̇_λ).
+            let y = hw.yval[i];
+            let mut z = [HD::from_re(0.0); 6];
+            z[0] = seed(x[2 * nq + i], Some(0), Some(0));
+            if compliant {
+                z[1] = seed(x[2 * nq + nm + k_compliant], Some(1), Some(1));
+                z[2] = seed(u[nq + nm + na + k_compliant], Some(2), Some(2));
+            }
+            for k in 0..3 {
+                z[ns + k] = seed(y[k], Some(ns + k), Some(ns + k));
+            }
+            let mu_i = if compliant { mu[k_compliant] } else { 0.0 };
+            let g = self.muscle_part(i, &z[..nz], mu_i);
+            let gz: SVector<f64, H> = g.eps1.unwrap_generic(Const::<H>, U1);
+            let gzz: SMatrix<f64, H, H> = g.eps1eps2.unwrap_generic(Const::<H>, Const::<H>);
+            // J = ∂z/∂(local ζ), nz × nl.
+            let (og, oh) = self.plan.offsets[i];
+            let jac = &mut hw.jac[..nz * nl];
+            jac.iter_mut().for_each(|v| *v = 0.0);
+            for k in 0..ns {
+                jac[k * nl + k] = 1.0;
+            }
+            for k in 0..3 {
+                for t in 0..np {
+                    jac[(ns + k) * nl + ns + t] = hw.ygrad[og + k * np + t];
+                }
+            }
+            let loc = &mut hw.loc[..nl * nl];
+            for a in 0..nl {
+                for b in 0..nl {
+                    let mut s = 0.0;
+                    for p in 0..nz {
+                        let jp = jac[p * nl + a];
+                        if jp == 0.0 {
+                            continue;
+                        }
+                        for r in 0..nz {
+                            s += jp * gzz[(p, r)] * jac[r * nl + b];
+                        }
+                    }
+                    loc[a * nl + b] = s;
+                }
+            }
+            for k in 0..3 {
+                let gk = gz[ns + k];
+                for a in 0..np {
+                    for b in 0..np {
+                        loc[(ns + a) * nl + ns + b] += gk * hw.yhess[oh + k * np * np + a * np + b];
+                    }
+                }
+            }
+            for a in 0..nl {
+                for b in 0..nl {
+                    h[hw.idx[a] * ld + hw.idx[b]] += loc[a * nl + b];
+                }
+            }
+            if compliant {
+                k_compliant += 1;
+            }
+        }
+    }
+
+    /// `g_i(z) = F_T ℓ̇_λ + μ E` for `z = (a, [s, ṡ], ℓ, ℓ̇, ℓ̇_λ)`.
+    fn muscle_part(&self, i: usize, z: &[HD], mu: f64) -> HD {
+        let mus = &self.model.muscles.muscles[i];
+        let n = z.len();
+        let (l, ld, ll) = (z[n - 3], z[n - 2], z[n - 1]);
+        match mus.params.tendon {
+            TendonModel::Rigid => mus.rigid(z[0], l, ld).tendon_force * ll,
+            TendonModel::CompliantTendonForce => {
+                let (o, e) = mus.tendon_force_implicit(z[0], z[1], z[2], l, ld);
+                o.tendon_force * ll + e * mu
+            }
+            TendonModel::CompliantFiberLength => {
+                let (o, e) = mus.fiber_length_implicit(z[0], z[1], z[2], l, ld);
+                o.tendon_force * ll + e * mu
+            }
+        }
+    }
+
+    /// One hyper-dual pass over path inputs; stores `y_i` of the pass's muscles.
+    fn path_pass(&self, hw: &mut HessWork, pass: &PathPass, x: &[f64], lambda: &[f64]) {
+        let m = &*self.model;
+        let nq = m.nq();
+        let slot = |e: &[usize], id: usize| e.iter().position(|&k| k == id);
+        for c in 0..nq {
+            hw.qh[c] = seed(x[c], slot(&pass.e1, c), slot(&pass.e2, c));
+            hw.vh[c] = seed(x[nq + c], slot(&pass.e1, nq + c), slot(&pass.e2, nq + c));
+            hw.lh[c] = HD::from_re(lambda[c]);
+        }
+        let sk = &mut hw.data.skeleton;
+        m.skeleton.forward_velocities(sk, &hw.qh, &hw.vh);
+        for &i in &pass.muscles {
+            hw.tmp[i] = m.path_length_and_speed(sk, i, &hw.qh, &hw.vh);
+        }
+        m.skeleton.forward_velocities(sk, &hw.qh, &hw.lh);
+        let diagonal = pass.e1 == pass.e2;
+        for &i in &pass.muscles {
+            let (_, sl) = m.path_length_and_speed(sk, i, &hw.qh, &hw.lh);
+            let (l, sv) = hw.tmp[i];
+            let c = &self.plan.coords[i];
+            let np = 2 * c.len();
+            let (og, oh) = self.plan.offsets[i];
+            // Position of a pass input in this muscle's (q_C, v_C) list.
+            let local = |id: usize| {
+                let (base, cc) = if id < nq { (0, id) } else { (c.len(), id - nq) };
+                c.iter().position(|&k| k == cc).map(|p| base + p)
+            };
+            for (k, yk) in [l, sv, sl].iter().enumerate() {
+                hw.yval[i][k] = yk.re;
+                let e1: SVector<f64, H> = yk.eps1.unwrap_generic(Const::<H>, U1);
+                let e12: SMatrix<f64, H, H> = yk.eps1eps2.unwrap_generic(Const::<H>, Const::<H>);
+                for (p, &id1) in pass.e1.iter().enumerate() {
+                    let Some(a) = local(id1) else { continue };
+                    if diagonal {
+                        hw.ygrad[og + k * np + a] = e1[p];
+                    }
+                    for (r, &id2) in pass.e2.iter().enumerate() {
+                        let Some(b) = local(id2) else { continue };
+                        let v = e12[(p, r)];
+                        hw.yhess[oh + k * np * np + a * np + b] = v;
+                        hw.yhess[oh + k * np * np + b * np + a] = v;
+                    }
+                }
+            }
+        }
+    }
+}
