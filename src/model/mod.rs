@@ -25,4 +25,8 @@ use nalgebra::Vector3;
 pub trait PointKinematics<T: Real> {
     /// Position in ground (m) of point `p` given in the frame of body `body` (0 = ground).
     fn point_in_ground(&self, body: usize, p: &Vector3<T>) -> Vector3<T>;
+    /// [`Self::point_in_ground`] of a constant point (cheaper for wide dual numbers).
+    fn point_in_ground_f64(&self, body: usize, p: &Vector3<f64>) -> Vector3<T> {
+        self.point_in_ground(body, &p.map(T::c))
+    }
 }

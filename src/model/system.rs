@@ -12,6 +12,7 @@ use crate::model::contact::{ContactForce, ContactSphere};
 use crate::model::muscle::path::{MusclePath, PathPoint};
 use crate::model::muscle::set::MuscleSet;
 use crate::model::skeleton::limits::CoordinateLimitForce;
+use crate::model::skeleton::spatial::mat3_vec;
 use crate::model::skeleton::{Skeleton, SkeletonData};
 use crate::scalar::Real;
 use nalgebra::{Vector3, Vector6};
@@ -157,7 +158,7 @@ impl Model {
     ) -> Vector3<T> {
         match pt {
             PathPoint::Fixed { body, location } | PathPoint::Conditional { body, location, .. } => {
-                self.skeleton.point_velocity(d, *body, &location.map(T::c))
+                self.skeleton.point_velocity_f64(d, *body, location)
             }
             PathPoint::Moving { body, location } => {
                 let mut p = Vector3::zeros();
@@ -168,7 +169,7 @@ impl Model {
                     p[k] = f;
                     rate[k] = df * v[c.coordinate];
                 }
-                self.skeleton.point_velocity(d, *body, &p) + d.body_pose(*body).r * rate
+                self.skeleton.point_velocity(d, *body, &p) + mat3_vec(&d.body_pose(*body).r, &rate)
             }
         }
     }

@@ -17,6 +17,7 @@ mod grf;
 
 pub use grf::{ground_reaction, GroundReaction};
 
+use crate::model::skeleton::spatial::{ang, mat3_vec, scale3};
 use crate::model::skeleton::{Skeleton, SkeletonData};
 use crate::scalar::Real;
 use nalgebra::{Vector3, Vector6};
@@ -198,11 +199,10 @@ impl ContactSphere {
     /// Force on the sphere from the kinematics in `d` (after
     /// [`Skeleton::forward_velocities`]).
     pub fn calc<T: Real>(&self, skeleton: &Skeleton, d: &SkeletonData<T>) -> ContactForce<T> {
-        let c = self.center.map(T::c);
         let pose = d.body_pose(self.body);
-        let center = pose.apply(&c);
-        let omega = pose.r * crate::model::skeleton::spatial::ang(d.body_twist(self.body));
-        let vel = skeleton.point_velocity(d, self.body, &c);
+        let center = pose.apply_f64(&self.center);
+        let omega = mat3_vec(&pose.r, &ang(d.body_twist(self.body)));
+        let vel = skeleton.point_velocity_f64(d, self.body, &self.center);
         self.force_from_motion(&center, &vel, &omega)
     }
 
@@ -219,10 +219,10 @@ impl ContactSphere {
         let r = self.radius;
         let height = (center - self.plane.point.map(T::c)).dot(&n);
         let delta = -height + r;
-        let point = center - n * (-delta * 0.5 + r);
+        let point = center - scale3(&n, -delta * 0.5 + r);
         let v = vel + omega.cross(&(point - center));
         let vn = -v.dot(&n); // into the ground
-        let vt = v + n * vn;
+        let vt = v + scale3(&n, vn);
         let k = 0.5 * p.stiffness.powf(2.0 / 3.0);
         let cf = p.constant_contact_force;
         let root4 = (delta * delta + cf).sqrt().sqrt(); // (√(δ²+c_f))^{3/2} = root4³

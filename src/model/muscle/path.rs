@@ -90,7 +90,7 @@ impl PathPoint {
     pub fn position<T: Real, K: PointKinematics<T>>(&self, kin: &K, q: &[T]) -> Vector3<T> {
         match self {
             Self::Fixed { body, location } | Self::Conditional { body, location, .. } => {
-                kin.point_in_ground(*body, &location.map(T::c))
+                kin.point_in_ground_f64(*body, location)
             }
             Self::Moving { body, location } => {
                 let p =

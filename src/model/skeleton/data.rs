@@ -31,9 +31,10 @@ pub struct SkeletonData<T: Real> {
     /// Composite inertias (CRBA).
     pub(crate) ic: Vec<SpatialInertia<T>>,
     /// Joint frames in parent (`P`) and child (`C`) bodies, and `C⁻¹`.
-    pub(crate) po: Vec<Pose<T>>,
-    pub(crate) co: Vec<Pose<T>>,
-    pub(crate) co_inv: Vec<Pose<T>>,
+    /// (Constants: kept in `f64` so that products with them stay cheap for dual numbers.)
+    pub(crate) po: Vec<Pose<f64>>,
+    pub(crate) co: Vec<Pose<f64>>,
+    pub(crate) co_inv: Vec<Pose<f64>>,
     /// Generalized forces (inverse dynamics output / bias).
     pub(crate) tau: DVector<T>,
     /// Mass matrix (lower and upper triangles filled).
@@ -52,7 +53,7 @@ impl Skeleton {
         let nb = self.nodes.len();
         let nv = self.nv;
         let pose = |o: &super::Offset| Pose::from_f64(&o.rotation, &o.translation);
-        let co: Vec<Pose<T>> = self.nodes.iter().map(|n| pose(&n.child_offset)).collect();
+        let co: Vec<Pose<f64>> = self.nodes.iter().map(|n| pose(&n.child_offset)).collect();
         let inertia = self
             .nodes
             .iter()

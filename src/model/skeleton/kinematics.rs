@@ -5,7 +5,7 @@
 //! `p` has ground position `Rᵢp + oᵢ` and velocity `Rᵢ(v_o + ω × p)`.
 
 use super::data::SkeletonData;
-use super::spatial::{ang, lin, scale6};
+use super::spatial::{ang, lin, mat3_vec, sandwich, scale6};
 use super::Skeleton;
 use crate::model::PointKinematics;
 use crate::scalar::Real;
@@ -44,15 +44,15 @@ impl Skeleton {
         let vj = &v[vs..vs + nv];
         let s = &mut d.s[vs..vs + nv];
         let (xj, c) = n.joint.calc(&q[qs..qs + n.joint.nq()], vj, s);
-        let co = d.co[i];
+        let co = &d.co[i];
         let mut v_j = Vector6::zeros();
         for (k, sk) in s.iter_mut().enumerate() {
-            *sk = co.motion_to_parent(sk);
+            *sk = co.motion_to_parent_of(sk);
             v_j += scale6(sk, vj[k]);
         }
-        d.c_j[i] = co.motion_to_parent(&c);
+        d.c_j[i] = co.motion_to_parent_of(&c);
         d.v_j[i] = v_j;
-        d.x_parent[i] = d.po[i].compose(&xj).compose(&d.co_inv[i]);
+        d.x_parent[i] = sandwich(&d.po[i], &xj, &d.co_inv[i]);
     }
 
     /// Pose in ground and (optionally) twist of body `i` from its parent's.
@@ -82,7 +82,25 @@ impl Skeleton {
         p: &Vector3<T>,
     ) -> Vector3<T> {
         let tw = &d.v[body];
-        d.x_world[body].r * (lin(tw) + ang(tw).cross(p))
+        mat3_vec(&d.x_world[body].r, &(lin(tw) + ang(tw).cross(p)))
+    }
+
+    /// [`Self::point_velocity`] of a constant point (cheaper for wide dual numbers).
+    pub fn point_velocity_f64<T: Real>(
+        &self,
+        d: &SkeletonData<T>,
+        body: usize,
+        p: &Vector3<f64>,
+    ) -> Vector3<T> {
+        let tw = &d.v[body];
+        let (w, v) = (ang(tw), lin(tw));
+        // v + ω × p with p constant.
+        let wxp = Vector3::new(
+            w[1] * p[2] - w[2] * p[1],
+            w[2] * p[0] - w[0] * p[2],
+            w[0] * p[1] - w[1] * p[0],
+        );
+        mat3_vec(&d.x_world[body].r, &(v + wxp))
     }
 
     /// Twist of body `body` expressed in ground at the ground origin, `[ω; v_O]`.
@@ -180,5 +198,8 @@ impl Skeleton {
 impl<T: Real> PointKinematics<T> for SkeletonData<T> {
     fn point_in_ground(&self, body: usize, p: &Vector3<T>) -> Vector3<T> {
         self.x_world[body].apply(p)
+    }
+    fn point_in_ground_f64(&self, body: usize, p: &Vector3<f64>) -> Vector3<T> {
+        self.x_world[body].apply_f64(p)
     }
 }

@@ -40,8 +40,8 @@ impl<T: Real> Pose<T> {
     #[inline]
     pub fn compose(&self, other: &Pose<T>) -> Pose<T> {
         Pose {
-            r: self.r * other.r,
-            p: self.r * other.p + self.p,
+            r: mat3_mul(&self.r, &other.r),
+            p: mat3_vec(&self.r, &other.p) + self.p,
         }
     }
 
@@ -50,7 +50,7 @@ impl<T: Real> Pose<T> {
     pub fn inverse(&self) -> Pose<T> {
         let rt = self.r.transpose();
         Pose {
-            p: -(rt * self.p),
+            p: -mat3_vec(&rt, &self.p),
             r: rt,
         }
     }
@@ -59,6 +59,13 @@ impl<T: Real> Pose<T> {
     #[inline]
     pub fn apply(&self, x: &Vector3<T>) -> Vector3<T> {
         mat3_vec(&self.r, x) + self.p
+    }
+
+    /// Map a constant point from B to A.
+    #[inline]
+    pub fn apply_f64(&self, x: &Vector3<f64>) -> Vector3<T> {
+        let r = &self.r;
+        Vector3::from_fn(|i, _| r[(i, 0)] * x[0] + r[(i, 1)] * x[1] + r[(i, 2)] * x[2] + self.p[i])
     }
 
     /// Motion vector from B coordinates to A coordinates.
@@ -106,6 +113,50 @@ impl<T: Real> Pose<T> {
         x.fixed_view_mut::<3, 3>(3, 3).copy_from(&self.r);
         x
     }
+}
+
+impl Pose<f64> {
+    /// [`Pose::motion_to_parent`] of a motion vector of any scalar (products with `f64`).
+    #[inline]
+    pub fn motion_to_parent_of<T: Real>(&self, m: &Vector6<T>) -> Vector6<T> {
+        let w = matf_vec(&self.r, &ang(m));
+        let v = matf_vec(&self.r, &lin(m)) + crossf(&self.p, &w);
+        join(&w, &v)
+    }
+}
+
+/// `a ∘ x ∘ b` for constant poses `a`, `b` (the joint frames around a joint transform).
+#[inline]
+pub fn sandwich<T: Real>(a: &Pose<f64>, x: &Pose<T>, b: &Pose<f64>) -> Pose<T> {
+    // x ∘ b = (R_x R_b, R_x p_b + p_x), then a ∘ (·).
+    let r = Matrix3::from_fn(|i, j| {
+        x.r[(i, 0)] * b.r[(0, j)] + x.r[(i, 1)] * b.r[(1, j)] + x.r[(i, 2)] * b.r[(2, j)]
+    });
+    let p = Vector3::from_fn(|i, _| {
+        x.r[(i, 0)] * b.p[0] + x.r[(i, 1)] * b.p[1] + x.r[(i, 2)] * b.p[2] + x.p[i]
+    });
+    Pose {
+        r: Matrix3::from_fn(|i, j| {
+            r[(0, j)] * a.r[(i, 0)] + r[(1, j)] * a.r[(i, 1)] + r[(2, j)] * a.r[(i, 2)]
+        }),
+        p: matf_vec(&a.r, &p) + a.p.map(T::c),
+    }
+}
+
+/// `a·x` with a constant matrix.
+#[inline]
+pub fn matf_vec<T: Real>(a: &Matrix3<f64>, x: &Vector3<T>) -> Vector3<T> {
+    Vector3::from_fn(|i, _| x[0] * a[(i, 0)] + x[1] * a[(i, 1)] + x[2] * a[(i, 2)])
+}
+
+/// `p × w` with a constant `p`.
+#[inline]
+pub fn crossf<T: Real>(p: &Vector3<f64>, w: &Vector3<T>) -> Vector3<T> {
+    Vector3::new(
+        w[2] * p[1] - w[1] * p[2],
+        w[0] * p[2] - w[2] * p[0],
+        w[1] * p[0] - w[0] * p[1],
+    )
 }
 
 /// `a·b` for 3×3 matrices, written out (nalgebra's generic product loops are slow for wide
@@ -223,8 +274,8 @@ impl<T: Real> SpatialInertia<T> {
     pub fn mul(&self, mv: &Vector6<T>) -> Vector6<T> {
         let (w, v) = (ang(mv), lin(mv));
         join(
-            &(self.i * w + self.h.cross(&v)),
-            &(v * self.m - self.h.cross(&w)),
+            &(mat3_vec(&self.i, &w) + self.h.cross(&v)),
+            &(scale3(&v, self.m) - self.h.cross(&w)),
         )
     }
 
