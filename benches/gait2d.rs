@@ -8,7 +8,7 @@
 //! evaluation (f, ∇f, g, Jacobian, Hessian) of the tracking NLP at 25, 50, 100, 200 intervals
 //! and prints the fitted exponent of time vs intervals.
 
-use sinew::backends::ipopt::{IpoptSettings, IpoptSolver, OptionValue};
+use sinew::backends::ipopt::{IpoptSettings, IpoptSolver, MuStrategy, OptionValue};
 use sinew::model::import::osim::load_osim;
 use sinew::nlp::Nlp;
 use sinew::observe::ProgressLine;
@@ -34,6 +34,9 @@ fn ipopt(log: PathBuf) -> IpoptSettings {
         max_iter: 1000,
         print_level: 0,
         log_file: Some(log),
+        // Moco's CasADi solver runs Ipopt with the adaptive barrier update (its log's μ
+        // rises and falls); the monotone default took 276 iterations at 50 intervals.
+        mu_strategy: MuStrategy::Adaptive,
         ..IpoptSettings::default()
     };
     s.options
