@@ -21,6 +21,24 @@ fn evaluate_all(nlp: &mut dyn Nlp, x: &[f64], bufs: &mut [Vec<f64>; 4], lambda: 
     nlp.hessian_values(x, 1.0, lambda, hess).unwrap();
 }
 
+/// Heap allocations during `rounds` calls of every callback at `x`, after a first call that
+/// sizes the workspaces.
+fn allocations_after_first(nlp: &mut dyn Nlp, x: &[f64], rounds: usize) -> usize {
+    let lambda = vec![0.5; nlp.num_constraints()];
+    let mut bufs = [
+        vec![0.0; nlp.num_variables()],
+        vec![0.0; nlp.num_constraints()],
+        vec![0.0; nlp.jacobian_structure().nnz()],
+        vec![0.0; nlp.hessian_structure().nnz()],
+    ];
+    evaluate_all(nlp, x, &mut bufs, &lambda);
+    let before = alloc_count::allocations();
+    for _ in 0..rounds {
+        evaluate_all(nlp, x, &mut bufs, &lambda);
+    }
+    alloc_count::allocations() - before
+}
+
 #[test]
 fn evaluations_do_not_allocate() {
     for scheme in [Scheme::Trapezoidal, Scheme::HermiteSimpson] {
@@ -45,19 +63,7 @@ fn evaluations_do_not_allocate() {
         let mut nlp = Collocation::new(Ocp::new(p), settings).unwrap();
         let n = nlp.num_variables();
         let x: Vec<f64> = (0..n).map(|i| 0.2 + 0.1 * (i as f64).sin()).collect();
-        let lambda = vec![0.5; nlp.num_constraints()];
-        let mut bufs = [
-            vec![0.0; n],
-            vec![0.0; nlp.num_constraints()],
-            vec![0.0; nlp.jacobian_structure().nnz()],
-            vec![0.0; nlp.hessian_structure().nnz()],
-        ];
-        evaluate_all(&mut nlp, &x, &mut bufs, &lambda);
-        let before = alloc_count::allocations();
-        for _ in 0..3 {
-            evaluate_all(&mut nlp, &x, &mut bufs, &lambda);
-        }
-        let allocs = alloc_count::allocations() - before;
+        let allocs = allocations_after_first(&mut nlp, &x, 3);
         assert_eq!(
             allocs, 0,
             "{scheme:?}: {allocs} allocations in 15 evaluations"
@@ -87,16 +93,6 @@ fn muscle_driven_evaluations_do_not_allocate() {
     for (i, v) in x.iter_mut().enumerate() {
         *v += 0.01 * (i as f64).sin();
     }
-    let lambda = vec![0.5; nlp.num_constraints()];
-    let mut bufs = [
-        vec![0.0; n],
-        vec![0.0; nlp.num_constraints()],
-        vec![0.0; nlp.jacobian_structure().nnz()],
-        vec![0.0; nlp.hessian_structure().nnz()],
-    ];
-    evaluate_all(&mut nlp, &x, &mut bufs, &lambda);
-    let before = alloc_count::allocations();
-    evaluate_all(&mut nlp, &x, &mut bufs, &lambda);
-    let allocs = alloc_count::allocations() - before;
+    let allocs = allocations_after_first(&mut nlp, &x, 1);
     assert_eq!(allocs, 0, "{allocs} allocations in 5 evaluations");
 }
