@@ -19,8 +19,9 @@
 //! bodies it touches (the joints above their common ancestor move the whole path rigidly)
 //! and on those driving its moving points. So:
 //!
-//! * the skeleton part takes hyper-dual passes over the block pairs of `(q, v, w)` that hold
-//!   an entry (S is linear in `w`, and `w` never meets `v`);
+//! * the skeleton part takes hyper-dual passes over the block pairs of `(q, v)` at fixed `w`;
+//!   S is linear in `w` (`∂S/∂w = M(q) λ`) and `w` never meets `v`, so its `(w, q)` block is the
+//!   Jacobian of `M(q) λ = ID(q, 0, λ) − ID(q, 0, 0)`, from first-order duals;
 //! * the paths take one hyper-dual pass per *packed* set of at most four coordinates (eight
 //!   seeded inputs `q_c, v_c`): every muscle whose `C_i` lies inside a pass reads the value,
 //!   gradient and Hessian of its `y_i` there, and only those paths are evaluated;
@@ -125,26 +126,11 @@ impl Plan {
                 muscles,
             });
         }
-        // Skeleton part over z = (q, v, w): entries q·q, q·v, v·v, q·w.
-        let nv = model.nv();
-        let group = |k: usize| k / nv; // 0 = q, 1 = v, 2 = w
-        let needed = |a: usize, b: usize| {
-            let (ga, gb) = (group(a), group(b));
-            !(ga == 2 && gb != 0 || gb == 2 && ga != 0)
-        };
-        let nb = (3 * nv).div_ceil(H);
-        let mut skeleton_blocks = Vec::new();
-        for bi in 0..nb {
-            for bj in bi..nb {
-                let ra = bi * H..((bi + 1) * H).min(3 * nv);
-                if ra
-                    .clone()
-                    .any(|a| (bj * H..((bj + 1) * H).min(3 * nv)).any(|b| needed(a, b)))
-                {
-                    skeleton_blocks.push((bi, bj));
-                }
-            }
-        }
+        // Skeleton part over z = (q, v) (w enters linearly: its block comes from ∂(M λ)/∂q).
+        let nb = (2 * model.nv()).div_ceil(H);
+        let skeleton_blocks = (0..nb)
+            .flat_map(|bi| (bi..nb).map(move |bj| (bi, bj)))
+            .collect();
         Self {
             coords,
             offsets,
@@ -200,6 +186,8 @@ pub(super) struct HessWork {
     data: crate::model::ModelData<HD>,
     zs: Vec<f64>,
     hs: Vec<f64>,
+    mv: Vec<f64>,
+    mj: Vec<f64>,
     qh: Vec<HD>,
     vh: Vec<HD>,
     lh: Vec<HD>,
@@ -224,8 +212,10 @@ impl HessWork {
         Self {
             ad: AdWorkspace::new(),
             data: m.create_data(),
-            zs: vec![0.0; 3 * nq],
-            hs: vec![0.0; 9 * nq * nq],
+            zs: vec![0.0; 2 * nq],
+            hs: vec![0.0; 4 * nq * nq],
+            mv: vec![0.0; nq],
+            mj: vec![0.0; nq * nq],
             qh: vec![HD::from_re(0.0); nq],
             vh: vec![HD::from_re(0.0); nq],
             lh: vec![HD::from_re(0.0); nq],
@@ -240,15 +230,16 @@ impl HessWork {
     }
 }
 
-/// The skeleton part `S(q, v, w)` as a one-output function of `z = (q, v, w)`.
+/// The skeleton part `S(q, v, w)` as a one-output function of `z = (q, v)` at fixed `w`.
 struct SkeletonPart<'a> {
     md: &'a MuscleDriven,
     lambda: &'a [f64],
+    w: &'a [f64],
 }
 
 impl VectorFunction for SkeletonPart<'_> {
     fn n_in(&self) -> usize {
-        3 * self.md.model.nv()
+        2 * self.md.model.nv()
     }
     fn n_out(&self) -> usize {
         1
@@ -256,12 +247,16 @@ impl VectorFunction for SkeletonPart<'_> {
     fn eval<T: Real>(&self, z: &[T], out: &mut [T]) {
         let m = &*self.md.model;
         let nv = m.nv();
-        let (q, rest) = z.split_at(nv);
-        let (v, w) = rest.split_at(nv);
+        let (q, v) = z.split_at(nv);
         scratch::with(
             self.md.owner,
             || self.md.work::<T>(),
             |wk: &mut Work<T>| {
+                // The accelerations as constants, in the residual's own buffer.
+                for (s, &wi) in wk.va.iter_mut().zip(self.w) {
+                    *s = T::c(wi);
+                }
+                let w = &wk.va[..nv];
                 m.contact_forces(&mut wk.data, q, v);
                 wk.tau.iter_mut().for_each(|t| *t = T::zero());
                 for l in &m.limits {
@@ -276,6 +271,42 @@ impl VectorFunction for SkeletonPart<'_> {
                     s += (t - lim) * l;
                 }
                 out[0] = s;
+            },
+        )
+    }
+}
+
+/// `M(q) λ = ID(q, 0, λ) − ID(q, 0, 0)` (no external loads) as a function of `q`: its
+/// Jacobian is the `(w, q)` block of the skeleton part's Hessian, `∂²S/∂w∂q = ∂(M λ)/∂q`.
+struct MassTimes<'a> {
+    md: &'a MuscleDriven,
+    lambda: &'a [f64],
+}
+
+impl VectorFunction for MassTimes<'_> {
+    fn n_in(&self) -> usize {
+        self.md.model.nv()
+    }
+    fn n_out(&self) -> usize {
+        self.md.model.nv()
+    }
+    fn eval<T: Real>(&self, q: &[T], out: &mut [T]) {
+        let sk = &self.md.model.skeleton;
+        scratch::with(
+            self.md.owner,
+            || self.md.work::<T>(),
+            |wk: &mut Work<T>| {
+                for (s, &l) in wk.va.iter_mut().zip(self.lambda) {
+                    *s = T::c(l);
+                }
+                wk.vb.iter_mut().for_each(|d| *d = T::zero());
+                let (lam, zero) = (&wk.va[..], &wk.vb[..]);
+                let g = sk.inverse_dynamics(&mut wk.data.skeleton, q, zero, zero, &[]);
+                wk.tau.copy_from_slice(g);
+                let mg = sk.inverse_dynamics(&mut wk.data.skeleton, q, zero, lam, &[]);
+                for ((o, &a), &b) in out.iter_mut().zip(mg).zip(&wk.tau) {
+                    *o = a - b;
+                }
             },
         )
     }
@@ -324,22 +355,33 @@ impl MuscleDriven {
         let (lambda, mu) = w.split_at(nq);
         let col_w = nx + nm + na;
         // Skeleton part.
-        let n3 = 3 * nq;
-        hw.zs[..nq].copy_from_slice(&x[..nq]);
-        hw.zs[nq..2 * nq].copy_from_slice(&x[nq..2 * nq]);
-        hw.zs[2 * nq..].copy_from_slice(&u[nm + na..nm + na + nq]);
+        let n2 = 2 * nq;
+        let w_acc = &u[nm + na..nm + na + nq];
+        hw.zs[..n2].copy_from_slice(&x[..n2]);
         hw.hs.iter_mut().for_each(|v| *v = 0.0);
-        let part = SkeletonPart { md: self, lambda };
+        let part = SkeletonPart {
+            md: self,
+            lambda,
+            w: w_acc,
+        };
         let blocks = Some(&self.plan.skeleton_blocks[..]);
+        let (z, hs) = (&hw.zs[..n2], &mut hw.hs[..n2 * n2]);
         hw.ad
-            .weighted_hessian_blocks(&part, &hw.zs, (&[1.0], &[0.0]), false, blocks, &mut hw.hs);
-        let zcol = |k: usize| if k < 2 * nq { k } else { col_w + k - 2 * nq };
-        for a in 0..n3 {
-            for b in 0..n3 {
-                let v = hw.hs[a * n3 + b];
-                if v != 0.0 {
-                    h[zcol(a) * ld + zcol(b)] += v;
-                }
+            .weighted_hessian_blocks(&part, z, (&[1.0], &[0.0]), false, blocks, hs);
+        for a in 0..n2 {
+            for b in 0..n2 {
+                h[a * ld + b] += hs[a * n2 + b];
+            }
+        }
+        // (w, q) block: ∂(M(q) λ)/∂q.
+        let mt = MassTimes { md: self, lambda };
+        let (mv, jac) = (&mut hw.mv[..nq], &mut hw.mj[..nq * nq]);
+        hw.ad.jacobian(&mt, &x[..nq], mv, jac);
+        for k in 0..nq {
+            for j in 0..nq {
+                let v = jac[k * nq + j];
+                h[(col_w + k) * ld + j] += v;
+                h[j * ld + col_w + k] += v;
             }
         }
         // Paths.

@@ -104,6 +104,9 @@ struct Work<T: Real> {
     s: Vec<T>,
     ds: Vec<T>,
     tau: Vec<T>,
+    /// Two scratch vectors of length nv (constants lifted to `T`).
+    va: Vec<T>,
+    vb: Vec<T>,
 }
 
 impl MuscleDriven {
@@ -221,6 +224,8 @@ impl MuscleDriven {
             s: vec![T::zero(); nm],
             ds: vec![T::zero(); nm],
             tau: vec![T::zero(); nv],
+            va: vec![T::zero(); nv],
+            vb: vec![T::zero(); nv],
         }
     }
 
