@@ -153,57 +153,36 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             for (k, v) in ws.jv[..d.m_con * nzeta].iter().enumerate() {
                 jmask[k] |= *v != 0.0;
             }
-            for k in 0..m {
-                ws.wa[k] = 0.5 + rng.next();
-                ws.wb[k] = 0.5 + rng.next();
-            }
-            let f = self.point_fn(j, Outputs::All);
-            let (z, wa, wb) = (&ws.zeta[..nt], &ws.wa[..m], &ws.wb[..m]);
-            ws.ad
-                .weighted_hessian(&f, z, wa, wb, free, &mut ws.hess[..nt * nt]);
-            for (k, v) in ws.hess[..nt * nt].iter().enumerate() {
-                hmask[k] |= *v != 0.0;
-            }
-            // The residual rows alone (their weights do not depend on the duration).
-            for k in 0..m {
-                let residual = (d.nx..d.nx + nr).contains(&k);
-                ws.wa[k] = if residual { 0.5 + rng.next() } else { 0.0 };
-                ws.wb[k] = 0.0;
-            }
-            let (wa, wb) = (&ws.wa[..m], &ws.wb[..m]);
-            ws.ad
-                .weighted_hessian(&f, z, wa, wb, free, &mut ws.hess[..nt * nt]);
-            for (k, v) in ws.hess[..nt * nt].iter().enumerate() {
-                rmask[k] |= *v != 0.0;
-            }
-            // Everything else (the residual skipped).
-            for k in 0..m {
-                let residual = (d.nx..d.nx + nr).contains(&k);
-                ws.wa[k] = if residual { 0.0 } else { 0.5 + rng.next() };
-                ws.wb[k] = if residual { 0.0 } else { 0.5 + rng.next() };
-            }
-            let f = PointFn {
-                residual: false,
-                ..self.point_fn(j, Outputs::All)
+            // OR into `mask` the Hessian nonzeros of Σ w_k f_k, random weights on the
+            // outputs `sel` picks (also affine in the duration when `affine`), zero elsewhere.
+            let mut probe = |f: &PointFn<'_, D, U>,
+                             sel: &dyn Fn(usize) -> bool,
+                             affine: bool,
+                             mask: &mut [bool]| {
+                for k in 0..m {
+                    let on = sel(k);
+                    ws.wa[k] = if on { 0.5 + rng.next() } else { 0.0 };
+                    ws.wb[k] = if on && affine { 0.5 + rng.next() } else { 0.0 };
+                }
+                let (z, wa, wb) = (&ws.zeta[..nt], &ws.wa[..m], &ws.wb[..m]);
+                ws.ad
+                    .weighted_hessian(f, z, wa, wb, free, &mut ws.hess[..nt * nt]);
+                for (k, v) in ws.hess[..nt * nt].iter().enumerate() {
+                    mask[k] |= *v != 0.0;
+                }
             };
-            let (wa, wb) = (&ws.wa[..m], &ws.wb[..m]);
-            ws.ad
-                .weighted_hessian(&f, z, wa, wb, free, &mut ws.hess[..nt * nt]);
-            for (k, v) in ws.hess[..nt * nt].iter().enumerate() {
-                omask[k] |= *v != 0.0;
-            }
-            // The output-tracking terms alone.
-            for k in 0..m {
-                let y = yslots.contains(&k);
-                ws.wa[k] = if y { 0.5 + rng.next() } else { 0.0 };
-                ws.wb[k] = if y { 0.5 + rng.next() } else { 0.0 };
-            }
-            let (wa, wb) = (&ws.wa[..m], &ws.wb[..m]);
-            ws.ad
-                .weighted_hessian(&f, z, wa, wb, free, &mut ws.hess[..nt * nt]);
-            for (k, v) in ws.hess[..nt * nt].iter().enumerate() {
-                ymask[k] |= *v != 0.0;
-            }
+            let residual = |k: usize| (d.nx..d.nx + nr).contains(&k);
+            let f = self.point_fn(j, Outputs::All);
+            probe(&f, &|_| true, true, &mut hmask);
+            // The residual rows alone (their weights do not depend on the duration).
+            probe(&f, &residual, false, &mut rmask);
+            // Everything else, the residual skipped; then the output-tracking terms alone.
+            let rest = PointFn {
+                residual: false,
+                ..f
+            };
+            probe(&rest, &|k| !residual(k), true, &mut omask);
+            probe(&rest, &|k| yslots.contains(&k), true, &mut ymask);
         }
         self.ws = ws;
         let hess = (0..nzeta)
