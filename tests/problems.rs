@@ -3,20 +3,15 @@
 //! (shared/benchmarks/ddp/TABLE.md: J = 0.152338, 20 iterations).
 #![cfg(feature = "ipopt")]
 
+mod common;
+
 use sinew::observe::{Silent, StopFlag};
 use sinew::spec::StudyKind;
 use sinew::tools::RunOutcome;
 use std::path::{Path, PathBuf};
 
 fn problem_files() -> Vec<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-        .collect();
-    files.sort();
-    files
+    common::cli::toml_files(&common::cli::root().join("problems"))
 }
 
 fn solve(path: &Path, tag: &str, kind: Option<StudyKind>) -> (RunOutcome, PathBuf) {

@@ -6,17 +6,11 @@
 
 mod common;
 
-use common::cli::{root, sinew};
+use common::cli::{root, sinew, toml_files};
 use std::path::PathBuf;
 
 fn cmc_files() -> Vec<PathBuf> {
-    let mut files: Vec<PathBuf> = std::fs::read_dir(root().join("problems/cmc"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-        .collect();
-    files.sort();
-    files
+    toml_files(&root().join("problems/cmc"))
 }
 
 #[test]
