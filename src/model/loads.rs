@@ -18,6 +18,47 @@ use crate::scalar::Real;
 use nalgebra::Vector3;
 
 impl Model {
+    /// The coordinates (velocity indices) path `i`'s length depends on: the joints between
+    /// each of its bodies and their deepest common ancestor, and the coordinates driving its
+    /// moving points. Joints above that ancestor move the whole path rigidly. A path that is
+    /// not a point path (a polynomial surrogate) is taken to depend on every coordinate.
+    pub fn path_coordinates(&self, i: usize) -> Vec<usize> {
+        let sk = &self.skeleton;
+        let MusclePath::Points(pp) = &self.paths[i] else {
+            return (0..self.nv()).collect();
+        };
+        let chain = |mut b: usize| {
+            let mut out = vec![b];
+            while b != 0 {
+                b = sk.nodes[b].parent;
+                out.push(b);
+            }
+            out
+        };
+        let chains: Vec<Vec<usize>> = pp.points.iter().map(|p| chain(p.body())).collect();
+        let common = chains
+            .first()
+            .and_then(|c0| {
+                c0.iter()
+                    .find(|a| chains.iter().all(|c| c.contains(a)))
+                    .copied()
+            })
+            .unwrap_or(0);
+        let mut set = std::collections::BTreeSet::new();
+        for c in &chains {
+            for &b in c.iter().take_while(|&&b| b != common) {
+                let (_, _, v0, nv) = sk.joint_range(b);
+                set.extend(v0..v0 + nv);
+            }
+        }
+        for p in &pp.points {
+            if let PathPoint::Moving { location, .. } = p {
+                set.extend(location.iter().map(|c| c.coordinate));
+            }
+        }
+        set.into_iter().collect()
+    }
+
     /// Lengths and lengthening speeds of every path into `d.lengths`, `d.speeds`, from the
     /// kinematics already in `d.skeleton` (after [`crate::model::skeleton::Skeleton::forward_velocities`]
     /// at `(q, v)`). Panics on polynomial-surrogate paths.

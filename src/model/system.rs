@@ -80,6 +80,16 @@ pub struct ModelData<T: Real> {
     pub tau: Vec<T>,
     /// Coordinates lifted to `T` (scratch).
     q_t: Vec<T>,
+    /// Seed groups of [`Model::moment_arms`] (built at its first call).
+    arm_passes: Vec<ArmPass>,
+}
+
+/// One dual pass of [`Model::moment_arms`]: the coordinates seeded together and the
+/// `(muscle, coordinate)` moment arms it yields.
+#[derive(Clone, Debug)]
+struct ArmPass {
+    seeds: Vec<usize>,
+    reads: Vec<(usize, usize)>,
 }
 
 impl Model {
@@ -128,7 +138,47 @@ impl Model {
             f_ext: vec![Vector6::zeros(); self.skeleton.n_bodies()],
             tau: vec![T::zero(); self.nv()],
             q_t: vec![T::zero(); self.nq()],
+            arm_passes: Vec::new(),
         }
+    }
+
+    /// Group the coordinates so that no muscle depends on two of one group
+    /// ([`Model::path_coordinates`]; a greedy colouring of the conflict graph, Curtis–Powell–
+    /// Reid compression of the sparse Jacobian ∂ℓ/∂q). Seeding a whole group with one dual
+    /// direction then gives each muscle's derivative along its one coordinate of the group.
+    fn arm_passes(&self) -> Vec<ArmPass> {
+        let nq = self.nq();
+        let sets: Vec<Vec<usize>> = (0..self.nm())
+            .map(|i| {
+                if nq == self.nv() {
+                    self.path_coordinates(i)
+                } else {
+                    (0..nq).collect()
+                }
+            })
+            .collect();
+        let mut passes: Vec<ArmPass> = Vec::new();
+        for j in 0..nq {
+            let users: Vec<usize> = (0..sets.len()).filter(|&i| sets[i].contains(&j)).collect();
+            let fits = |p: &ArmPass| {
+                !users
+                    .iter()
+                    .any(|&i| sets[i].iter().any(|k| p.seeds.contains(k)))
+            };
+            let k = match passes.iter().position(fits) {
+                Some(k) => k,
+                None => {
+                    passes.push(ArmPass {
+                        seeds: Vec::new(),
+                        reads: Vec::new(),
+                    });
+                    passes.len() - 1
+                }
+            };
+            passes[k].seeds.push(j);
+            passes[k].reads.extend(users.iter().map(|&i| (i, j)));
+        }
+        passes
     }
 
     /// Musculotendon lengths at `q` into `d.lengths` (runs forward kinematics).
@@ -175,7 +225,10 @@ impl Model {
     }
 
     /// Lengths and moment arms at `q`: `r[i * nq + j] = −∂ℓMT_i/∂q_j` (m or dimensionless),
-    /// exact (one dual pass per coordinate). `d` is a `Dual64` workspace; nothing allocates.
+    /// exact, by one dual pass per group of coordinates no muscle spans two of (gait models: 2–3
+    /// passes instead of nq). Moment arms about coordinates a path cannot depend on
+    /// ([`Model::path_coordinates`]) are exactly 0. `d` is a `Dual64` workspace; nothing
+    /// allocates after the first call.
     pub fn moment_arms(
         &self,
         d: &mut ModelData<Dual64>,
@@ -185,17 +238,28 @@ impl Model {
     ) {
         let nq = self.nq();
         assert_eq!(r.len(), nq * self.nm(), "moment arms need nq * nm entries");
-        for j in 0..nq {
+        if d.arm_passes.is_empty() {
+            d.arm_passes = self.arm_passes();
+        }
+        r.iter_mut().for_each(|x| *x = 0.0);
+        let passes = std::mem::take(&mut d.arm_passes);
+        for pass in &passes {
             for (k, x) in d.q_t.iter_mut().enumerate() {
-                *x = Dual64::new(q[k], if k == j { 1.0 } else { 0.0 });
+                *x = Dual64::new(q[k], 0.0);
+            }
+            for &j in &pass.seeds {
+                d.q_t[j].eps = 1.0;
             }
             let qt = std::mem::take(&mut d.q_t);
             self.muscle_lengths(d, &qt);
             d.q_t = qt;
-            for (i, l) in d.lengths.iter().enumerate() {
-                r[i * nq + j] = -l.eps;
-                lengths[i] = l.re;
+            for &(i, j) in &pass.reads {
+                r[i * nq + j] = -d.lengths[i].eps;
             }
+        }
+        d.arm_passes = passes;
+        for (l, x) in lengths.iter_mut().zip(&d.lengths) {
+            *l = x.re;
         }
     }
 

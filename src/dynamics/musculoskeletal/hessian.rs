@@ -33,7 +33,6 @@
 
 use super::{scratch, MuscleDriven, Work};
 use crate::ad::{AdWorkspace, VectorFunction, HESS_CHUNK};
-use crate::model::muscle::path::{MusclePath, PathPoint};
 use crate::model::muscle::TendonModel;
 use crate::model::Model;
 use crate::ocp::PhaseDynamics;
@@ -71,9 +70,7 @@ pub(super) struct Plan {
 impl Plan {
     pub(super) fn new(model: &Model) -> Self {
         let nq = model.nq();
-        let coords: Vec<Vec<usize>> = (0..model.nm())
-            .map(|i| path_coordinates(model, i))
-            .collect();
+        let coords: Vec<Vec<usize>> = (0..model.nm()).map(|i| model.path_coordinates(i)).collect();
         let mut offsets = Vec::with_capacity(coords.len());
         let (mut og, mut oh) = (0, 0);
         for c in &coords {
@@ -138,46 +135,6 @@ impl Plan {
             skeleton_blocks,
         }
     }
-}
-
-/// The coordinates path `i` depends on: the joints between each of its bodies and their
-/// deepest common ancestor, and the coordinates driving its moving points.
-fn path_coordinates(model: &Model, i: usize) -> Vec<usize> {
-    let sk = &model.skeleton;
-    let MusclePath::Points(pp) = &model.paths[i] else {
-        return (0..model.nv()).collect();
-    };
-    let chain = |mut b: usize| {
-        let mut out = vec![b];
-        while b != 0 {
-            b = sk.nodes[b].parent;
-            out.push(b);
-        }
-        out
-    };
-    let bodies: Vec<usize> = pp.points.iter().map(PathPoint::body).collect();
-    let chains: Vec<Vec<usize>> = bodies.iter().map(|&b| chain(b)).collect();
-    let common = chains
-        .first()
-        .and_then(|c0| {
-            c0.iter()
-                .find(|a| chains.iter().all(|c| c.contains(a)))
-                .copied()
-        })
-        .unwrap_or(0);
-    let mut set = BTreeSet::new();
-    for c in &chains {
-        for &b in c.iter().take_while(|&&b| b != common) {
-            let (_, _, v0, nv) = sk.joint_range(b);
-            set.extend(v0..v0 + nv);
-        }
-    }
-    for p in &pp.points {
-        if let PathPoint::Moving { location, .. } = p {
-            set.extend(location.iter().map(|c| c.coordinate));
-        }
-    }
-    set.into_iter().collect()
 }
 
 /// Reusable buffers of one thread.
