@@ -95,6 +95,34 @@ impl Skeleton {
         }
     }
 
+    /// `out += Jᵀ w`: the generalised force of wrench `w` (ground frame, `[moment about the
+    /// ground origin; force]`) acting on `body`, at the configuration of the last forward
+    /// kinematics in `d`. The wrench is carried from the body to the root, and each joint on
+    /// the way takes `Sᵀ f` — the external-load part of RNEA alone, without the inertial
+    /// terms. A wrench on ground (body 0) moves no coordinate.
+    pub fn add_wrench_generalized_force<T: Real>(
+        &self,
+        d: &SkeletonData<T>,
+        body: usize,
+        w: &Vector6<T>,
+        out: &mut [T],
+    ) {
+        if body == 0 {
+            return;
+        }
+        let mut f = d.x_world[body].force_to_child(w);
+        let mut i = body;
+        while i != 0 {
+            let n = &self.nodes[i];
+            let range = n.v_start..n.v_start + n.joint.nv();
+            for (o, s) in out[range.clone()].iter_mut().zip(&d.s[range]) {
+                *o += s.dot(&f);
+            }
+            f = d.x_parent[i].force_to_parent(&f);
+            i = n.parent;
+        }
+    }
+
     /// Joint-space mass matrix `M(q)` (CRBA), stored in the workspace and returned.
     pub fn mass_matrix<'a, T: Real>(&self, d: &'a mut SkeletonData<T>, q: &[T]) -> &'a DMatrix<T> {
         self.forward_kinematics(d, q);

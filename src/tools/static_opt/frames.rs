@@ -4,8 +4,11 @@
 //! generalised-force columns of point/torque reserves.
 //!
 //! A point or torque actuator's column is `Jᵀ w` for its unit wrench `w` (ground frame),
-//! computed as `τ_ID(q, 0, 0; no load) − τ_ID(q, 0, 0; w)`: inverse dynamics is affine in the
-//! external wrenches and `τ = … − Jᵀ f_ext`, so the difference is exactly `Jᵀ w`.
+//! carried from its body to the root ([`Skeleton::add_wrench_generalized_force`]; checked in
+//! the tests against `τ_ID(q, 0, 0; no load) − τ_ID(q, 0, 0; w)`, which is also `Jᵀ w`
+//! because inverse dynamics is affine in the external wrenches, `τ = … − Jᵀ f_ext`).
+//!
+//! [`Skeleton::add_wrench_generalized_force`]: crate::model::skeleton::Skeleton::add_wrench_generalized_force
 
 use super::forces::{force_coefficients, ForceModel};
 use super::reserves::{ActuatorDef, ActuatorKind};
@@ -96,32 +99,33 @@ fn unit_wrench(model: &Model, d: &ModelData<f64>, def: &ActuatorDef, w: &mut [Ve
     }
 }
 
-/// Append the generalised force per unit control of every actuator of `defs` at `q` to
-/// `out` (zeros for coordinate actuators: their action is structural).
+/// Append the generalised force per unit control of every actuator of `defs` to `out`
+/// (zeros for coordinate actuators: their action is structural), at the configuration of
+/// the last forward kinematics in `d`. `w` is scratch with one wrench per body.
 pub fn reserve_columns(
     model: &Model,
-    d: &mut ModelData<f64>,
+    d: &ModelData<f64>,
     defs: &[ActuatorDef],
-    q: &[f64],
+    w: &mut [Vector6<f64>],
     out: &mut Vec<f64>,
 ) {
     let nv = model.nv();
-    let zeros = vec![0.0; nv];
-    d.f_ext.iter_mut().for_each(|f| *f = Vector6::zeros());
-    model.inverse_dynamics_with_loads(d, q, &zeros, &zeros);
-    let base = d.tau.clone();
-    let mut w = vec![Vector6::zeros(); d.f_ext.len()];
     for def in defs {
+        let start = out.len();
+        out.resize(start + nv, 0.0);
         if matches!(def.kind, ActuatorKind::Coordinate { .. }) {
-            out.extend_from_slice(&zeros);
             continue;
         }
         w.iter_mut().for_each(|x| *x = Vector6::zeros());
-        unit_wrench(model, d, def, &mut w);
-        d.f_ext.copy_from_slice(&w);
-        model.inverse_dynamics_with_loads(d, q, &zeros, &zeros);
-        out.extend(base.iter().zip(&d.tau).map(|(a, b)| a - b));
-        // forward kinematics at q is unchanged by the loads: the next pose read stays valid
+        unit_wrench(model, d, def, w);
+        for (b, wb) in w.iter().enumerate() {
+            if *wb != Vector6::zeros() {
+                let col = &mut out[start..];
+                model
+                    .skeleton
+                    .add_wrench_generalized_force(&d.skeleton, b, wb, col);
+            }
+        }
     }
 }
 
@@ -180,6 +184,7 @@ fn build_rows(
     let mut d = model.create_data::<f64>();
     let mut dd = model.create_data::<Dual64>();
     let mut lengths = vec![0.0; nm];
+    let mut w = vec![Vector6::zeros(); d.f_ext.len()];
     let mut frames = Vec::with_capacity(rows.len());
     for k in rows {
         let mut f = FrameData {
@@ -205,7 +210,7 @@ fn build_rows(
         }
         if per_frame {
             let mut cols = Vec::with_capacity(defs.len() * nq);
-            reserve_columns(model, &mut d, defs, &kin.q[k], &mut cols);
+            reserve_columns(model, &d, defs, &mut w, &mut cols);
             f.reserve_columns = Some(cols);
         }
         frames.push(f);
@@ -248,6 +253,82 @@ pub fn spanned_coordinates(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn reserve_columns_equal_inverse_dynamics_differences() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let model = crate::model::file::load(root.join("problems/gait2d/gait2d.model.toml"))
+            .expect("native gait model");
+        let (nv, nb) = (model.nv(), model.skeleton.n_bodies());
+        let body = |k: usize| model.skeleton.body(k).name.clone();
+        let def = |name: &str, kind| ActuatorDef {
+            name: name.into(),
+            optimal_force: 1.0,
+            min_control: f64::NEG_INFINITY,
+            max_control: f64::INFINITY,
+            kind,
+        };
+        let point = |b: usize, point, direction, global| ActuatorKind::Point {
+            body: body(b),
+            point,
+            point_is_global: global,
+            direction,
+            force_is_global: global,
+        };
+        let defs = vec![
+            def("fx", point(1, [0.05, -0.1, 0.02], [1.0, 0.0, 0.0], true)),
+            def(
+                "f_local",
+                point(nb - 1, [0.1, 0.0, 0.0], [0.3, 0.9, 0.1], false),
+            ),
+            def(
+                "mz",
+                ActuatorKind::Torque {
+                    body_a: body(2),
+                    body_b: body(3),
+                    axis: [0.2, 0.1, 1.0],
+                    torque_is_global: false,
+                },
+            ),
+            def(
+                "c0",
+                ActuatorKind::Coordinate {
+                    coordinate: "x".into(),
+                },
+            ),
+        ];
+        let q: Vec<f64> = (0..model.nq()).map(|k| 0.1 + 0.07 * k as f64).collect();
+        let zeros = vec![0.0; nv];
+        let mut d = model.create_data::<f64>();
+        model.muscle_lengths_and_speeds(&mut d, &q, &zeros);
+        let mut w = vec![Vector6::zeros(); nb];
+        let mut cols = Vec::new();
+        reserve_columns(&model, &d, &defs, &mut w, &mut cols);
+        assert_eq!(cols.len(), defs.len() * nv);
+        // Oracle: ID without and with the unit wrench.
+        model.inverse_dynamics_with_loads(&mut d, &q, &zeros, &zeros);
+        let base = d.tau.clone();
+        for (a, def) in defs.iter().enumerate() {
+            w.iter_mut().for_each(|x| *x = Vector6::zeros());
+            unit_wrench(&model, &d, def, &mut w);
+            d.f_ext.copy_from_slice(&w);
+            model.inverse_dynamics_with_loads(&mut d, &q, &zeros, &zeros);
+            for j in 0..nv {
+                let want = base[j] - d.tau[j];
+                let got = cols[a * nv + j];
+                assert!(
+                    (got - want).abs() < 1e-12,
+                    "{} coordinate {j}: {got} vs {want}",
+                    def.name
+                );
+            }
+            d.f_ext.iter_mut().for_each(|x| *x = Vector6::zeros());
+        }
+        assert!(
+            cols[..nv].iter().any(|c| c.abs() > 1e-3),
+            "the point force moves something"
+        );
+    }
 
     #[test]
     fn round_off_moment_arms_become_structural_zeros() {
