@@ -108,17 +108,20 @@ impl Trajectory {
             s.push_str(l);
         }
         s.push('\n');
+        let mut buf = zmij::Buffer::new();
         for (t, row) in self.time.iter().zip(&self.values) {
-            s.push_str(&format!("{t}"));
+            s.push_str(buf.format(*t));
             for v in row {
-                s.push_str(&format!(",{v}"));
+                s.push(',');
+                s.push_str(buf.format(*v));
             }
             s.push('\n');
         }
         s
     }
 
-    /// OpenSim storage text (version 1 header, tab-separated).
+    /// OpenSim storage text (version 1 header, tab-separated). Numbers are the shortest text
+    /// that reads back to the same `f64` (as [`Self::to_csv`]; `NaN`, `inf` for non-finite).
     pub fn to_sto(&self, name: &str) -> String {
         let mut s = format!(
             "{name}\nversion=1\nnRows={}\nnColumns={}\ninDegrees={}\nendheader\ntime",
@@ -131,10 +134,12 @@ impl Trajectory {
             s.push_str(l);
         }
         s.push('\n');
+        let mut buf = zmij::Buffer::new();
         for (t, row) in self.time.iter().zip(&self.values) {
-            s.push_str(&format!("{t:.12e}"));
+            s.push_str(buf.format(*t));
             for v in row {
-                s.push_str(&format!("\t{v:.12e}"));
+                s.push('\t');
+                s.push_str(buf.format(*v));
             }
             s.push('\n');
         }
@@ -175,9 +180,17 @@ mod tests {
             labels: vec!["a".into(), "b".into()],
             values: vec![vec![1.0, 2.0], vec![3.0, 4.0]],
         };
-        assert_eq!(t.to_csv(), "time,a,b\n0,1,2\n0.5,3,4\n");
+        assert_eq!(t.to_csv(), "time,a,b\n0.0,1.0,2.0\n0.5,3.0,4.0\n");
         let sto = t.to_sto("x");
         assert!(sto.contains("nRows=2\nnColumns=3\ninDegrees=no\nendheader\ntime\ta\tb\n"));
+        // Numbers read back bit for bit (shortest round-trip text).
+        let odd = Trajectory {
+            values: vec![vec![0.1 + 0.2, -1e-300], vec![5e-324, 6.02214076e23]],
+            ..t.clone()
+        };
+        let back = storage::parse_storage(&odd.to_sto("x"), Path::new("x.sto")).unwrap();
+        assert_eq!(back.values, odd.values);
+        assert!(t.to_sto("x").ends_with("\n0.5\t3.0\t4.0\n"));
         let dir = std::env::temp_dir().join(format!("sinew-traj-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let p = dir.join("t.csv");
