@@ -121,11 +121,16 @@ fn static_pose_static_optimization_runs_both_exponents() {
             t.labels
         );
         let csv = std::fs::read_to_string(run.join(format!("pose_p{p}_frames.csv"))).unwrap();
-        // Every frame solved (α = 3 on this pose ends at Clarabel's reduced accuracy with a
-        // scaled KKT residual ~1e-6: a known weakness, see results/static_opt/README.md).
+        // Every frame solved: by Clarabel (`solved`, or `almost-solved` at its reduced
+        // accuracy) or by Newton from the previous frame (`warm`, the frames after the first
+        // of each thread's chunk on this constant pose).
         let solved = csv
             .lines()
-            .filter(|l| l.contains(",solved,") || l.contains(",almost-solved,"))
+            .filter(|l| {
+                [",solved,", ",almost-solved,", ",warm,"]
+                    .iter()
+                    .any(|s| l.contains(s))
+            })
             .count();
         assert_eq!(solved, 16, "{csv}");
     }

@@ -35,6 +35,7 @@
 //! activation_bounds = "model"        # the muscles' excitation bounds, or [lo, hi]
 //! threads = 0                        # frames split over threads; 0 = every core
 //! kkt_tolerance = 1e-9               # scaled KKT residual each frame must reach
+//! warm_start = true                  # Newton from the previous frame first, Clarabel if it misses
 //! [[static_optimization.muscle]]     # per-muscle weight/bounds (optional)
 //! name = "soleus_r"
 //! weight = 1
@@ -226,6 +227,9 @@ pub struct SoSpec {
     pub threads: usize,
     /// Scaled KKT residual each frame must reach.
     pub kkt_tolerance: f64,
+    /// Solve each frame first by Newton from the previous frame's solution (Clarabel where
+    /// that misses `kkt_tolerance`); false: Clarabel on every frame.
+    pub warm_start: bool,
     /// `[[static_optimization.muscle]]`.
     #[serde(rename = "muscle")]
     pub muscles: Vec<MuscleSpec>,
@@ -244,6 +248,7 @@ impl Default for SoSpec {
             activation_bounds: ActivationBounds::default(),
             threads: 0,
             kkt_tolerance: 1e-9,
+            warm_start: true,
             muscles: Vec::new(),
             clarabel: None,
         }

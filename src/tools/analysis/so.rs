@@ -10,7 +10,9 @@ use crate::tools::static_opt::frames::{build_frames, spanned_coordinates, FrameO
 use crate::tools::static_opt::report::{summarise, write_report};
 use crate::tools::static_opt::reserves::{read_actuators, ActuatorDef, ActuatorKind};
 use crate::tools::static_opt::trial::TrialResult;
-use crate::tools::static_opt::{Reserve, SoMuscle, StaticOptSettings, StaticOptimization};
+use crate::tools::static_opt::{
+    FrameStatus, Reserve, SoMuscle, StaticOptSettings, StaticOptimization,
+};
 use crate::tools::RunOutcome;
 use crate::trajectory::Trajectory;
 use crate::Error;
@@ -73,6 +75,7 @@ impl Setup {
     ) -> Result<StaticOptimization, crate::tools::static_opt::StaticOptError> {
         let mut settings = StaticOptSettings::with_exponent(p);
         settings.kkt_tolerance = self.spec.kkt_tolerance;
+        settings.warm_start = self.spec.warm_start;
         settings.clarabel = match &self.spec.clarabel {
             Some(c) => c.clone(),
             None => ClarabelSettings {
@@ -295,6 +298,7 @@ fn run_entry(r: &TrialResult, prefix: &str, threads: usize) -> Value {
         "unsolved": r.unsolved_report(),
         "max_kkt_scaled": r.max_kkt(),
         "mean_iterations": iters as f64 / n.max(1) as f64,
+        "warm_frames": r.status.iter().filter(|s| **s == FrameStatus::Warm).count(),
         "total_cost": r.cost.iter().filter(|c| c.is_finite()).sum::<f64>(),
         "solve_seconds": r.solve_seconds,
         "frames_per_second": n as f64 / r.solve_seconds.max(1e-12),

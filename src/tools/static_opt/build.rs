@@ -42,6 +42,9 @@ pub struct StaticOptSettings {
     pub retry_tolerance: f64,
     /// Newton-polish each solution on the original problem (see `polish.rs`).
     pub polish: bool,
+    /// Try each frame first by Newton from the previous frame's solution and active bounds,
+    /// Clarabel only if that misses `kkt_tolerance` (needs `polish`; see `polish.rs`).
+    pub warm_start: bool,
     /// Scaled KKT residual a frame must reach ([`super::kkt::KktResidual::max_scaled`]);
     /// above it the frame is re-solved at `retry_tolerance`, and a stalled Clarabel solve
     /// counts as solved ([`super::FrameStatus::Polished`]) only below it.
@@ -61,6 +64,7 @@ impl Default for StaticOptSettings {
             },
             retry_tolerance: 1e-10,
             polish: true,
+            warm_start: true,
             kkt_tolerance: 1e-9,
             elastic_weight: 1e4,
         }

@@ -24,6 +24,12 @@
 //! - any other p > 1: exactly, with one 3-D power cone per actuator:
 //!   `(tₖ, 1, xₖ) ∈ K_pow(1/p)` ⇔ `tₖ ≥ |xₖ|ᵖ`, minimising `Σ wₖ tₖ`. No NLP is involved.
 //!
+//! Warm start (default): each frame is first solved by Newton's method on the KKT system
+//! from the previous frame's solution and active bounds (`polish.rs`); a frame whose result
+//! passes the KKT check at `kkt_tolerance` is marked [`FrameStatus::Warm`] and Clarabel is
+//! skipped. The problem is strictly convex, so that point is the optimum Clarabel would reach.
+//! On the measured gait trial (1 ms frames) all frames but the first of each thread are warm.
+//!
 //! Accuracy: Clarabel runs at a loose tolerance (1e-6) and each solution is then
 //! Newton-polished on the original smooth problem with Clarabel's active bounds
 //! (`polish.rs`; in the cone form the tiny epigraph values of weakly active muscles otherwise

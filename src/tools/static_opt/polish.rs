@@ -14,6 +14,13 @@
 //! `H = diag(p(p−1) wₖ |xₖ|^(p−2))` (an `nc × nc` SPD solve, Cholesky in place). The polished
 //! point is accepted only if free variables stay within bounds, the implied bound multipliers
 //! are ≥ 0 and the KKT residual decreased; otherwise Clarabel's point is kept. No allocation.
+//!
+//! Warm start: the same Newton/active-set iteration also runs *before* Clarabel, from the
+//! previous frame's solution, multipliers and active bounds ([`Warm`]). Consecutive frames of
+//! a trial differ little (1 ms apart), so it usually lands on the new frame's KKT point in
+//! 1–4 Newton steps (p = 2: one step, the KKT system is linear). The problem is strictly
+//! convex (p > 1, w > 0), so a point passing the KKT check is *the* optimum, the same one
+//! Clarabel plus the polish would return; a frame that fails the check goes to Clarabel.
 #![allow(clippy::needless_range_loop)] // index loops mirror the maths
 
 use super::StaticOptimization;
@@ -30,6 +37,45 @@ pub(crate) struct Polish {
     rd: Vec<f64>,
     h: Vec<f64>,
     fixed: Vec<bool>,
+}
+
+/// The last accepted solution of a workspace: the start of the next frame's warm solve.
+#[derive(Clone, Debug)]
+pub(crate) struct Warm {
+    x: Vec<f64>,
+    lam: Vec<f64>,
+    /// Bound rows (order of `Layout::bounds`) active at the solution.
+    active: Vec<bool>,
+    valid: bool,
+}
+
+impl Warm {
+    pub(crate) fn new(nc: usize, na: usize, nb: usize) -> Self {
+        Self {
+            x: vec![0.0; na],
+            lam: vec![0.0; nc],
+            active: vec![false; nb],
+            valid: false,
+        }
+    }
+
+    /// Keep `(x, λ, bound multipliers)` of a solved frame with bound right-hand sides `rhs`
+    /// (`b[nc..]`); a bound is active if its multiplier exceeds its slack (as
+    /// `guess_active`).
+    pub(crate) fn store(
+        &mut self,
+        bounds: &[(usize, f64, f64)],
+        (x, lam, zb): (&[f64], &[f64], &[f64]),
+        rhs: &[f64],
+    ) {
+        let na = self.x.len();
+        self.x.copy_from_slice(&x[..na]);
+        self.lam.copy_from_slice(lam);
+        for (l, &(v, sign, _)) in bounds.iter().enumerate() {
+            self.active[l] = zb[l] > rhs[l] - sign * x[v];
+        }
+        self.valid = self.x.iter().chain(&self.lam).all(|v| v.is_finite());
+    }
 }
 
 impl Polish {
@@ -219,10 +265,43 @@ impl StaticOptimization {
         pol.x.copy_from_slice(&x[..na]);
         self.dense_m(a_vals, &mut pol.m);
         self.guess_active(pol, z_bounds, b);
+        self.newton_active_set(pol, b, &x[..na], z_eq)
+    }
+
+    /// The same iteration started from the previous frame's solution and active bounds
+    /// (placed on this frame's bounds); true if `pol` holds a consistent point, which the
+    /// caller must still check against `kkt_tolerance`.
+    pub(crate) fn polish_warm(
+        &self,
+        pol: &mut Polish,
+        a_vals: &[f64],
+        b: &[f64],
+        w: &Warm,
+    ) -> bool {
+        if self.exponent() == 1.0 || !w.valid {
+            return false;
+        }
+        let nc = self.nc();
+        pol.x.copy_from_slice(&w.x);
+        self.dense_m(a_vals, &mut pol.m);
+        pol.fixed.iter_mut().for_each(|f| *f = false);
+        for (l, &(v, sign, _)) in self.layout.bounds.iter().enumerate() {
+            if w.active[l] {
+                pol.fixed[v] = true;
+                pol.x[v] = sign * b[nc + l];
+            }
+        }
+        self.newton_active_set(pol, b, &w.x, &w.lam)
+    }
+
+    /// Newton steps with the active set of `pol.fixed`, free variables restarted from `x0`
+    /// and multipliers from `lam0` after each active-set change.
+    fn newton_active_set(&self, pol: &mut Polish, b: &[f64], x0: &[f64], lam0: &[f64]) -> bool {
+        let na = pol.x.len();
         for _ in 0..6 {
-            pol.lam.copy_from_slice(z_eq);
+            pol.lam.copy_from_slice(lam0);
             for k in (0..na).filter(|&k| !pol.fixed[k]) {
-                pol.x[k] = x[k];
+                pol.x[k] = x0[k];
             }
             for _ in 0..30 {
                 match self.newton_step(pol, b) {

@@ -2,7 +2,7 @@
 
 use super::build::Kind;
 use super::kkt::{self, KktResidual};
-use super::polish::Polish;
+use super::polish::{Polish, Warm};
 use super::{Frame, StaticOptError, StaticOptimization};
 use crate::backends::clarabel::{ClarabelSolver, ConicStatus};
 
@@ -13,6 +13,9 @@ pub enum FrameStatus {
     Solved,
     /// Solved to Clarabel's reduced accuracy.
     AlmostSolved,
+    /// Solved without Clarabel: Newton from the previous frame's solution and active bounds
+    /// reached `kkt_tolerance` (`polish.rs`, warm start).
+    Warm,
     /// No activations within bounds (plus reserves) produce τ: `coordinate` (index into
     /// [`StaticOptimization::coordinates`]) needs the largest extra generalised force,
     /// `residual` (N·m or N).
@@ -34,15 +37,19 @@ pub enum FrameStatus {
 impl FrameStatus {
     /// Solved, at full or reduced accuracy.
     pub fn is_solved(self) -> bool {
-        matches!(self, Self::Solved | Self::AlmostSolved | Self::Polished(_))
+        matches!(
+            self,
+            Self::Solved | Self::AlmostSolved | Self::Warm | Self::Polished(_)
+        )
     }
 
-    /// Short label for tables: `solved`, `almost-solved`, `polished`, `infeasible`, `failed`,
-    /// `non-finite-input`.
+    /// Short label for tables: `solved`, `almost-solved`, `warm`, `polished`, `infeasible`,
+    /// `failed`, `non-finite-input`.
     pub fn label(self) -> &'static str {
         match self {
             Self::Solved => "solved",
             Self::AlmostSolved => "almost-solved",
+            Self::Warm => "warm",
             Self::Polished(_) => "polished",
             Self::Infeasible { .. } => "infeasible",
             Self::Failed(_) => "failed",
@@ -88,6 +95,7 @@ pub struct StaticOptimizationData {
     /// `kkt_tolerance`).
     pub retried: bool,
     polish: Polish,
+    warm: Warm,
 }
 
 /// Mutable views of the per-frame outputs (disjoint from the solver).
@@ -136,6 +144,7 @@ impl StaticOptimization {
             polished: false,
             retried: false,
             polish: Polish::new(nc, nm + nr, self.layout.bounds.len()),
+            warm: Warm::new(nc, nm + nr, self.layout.bounds.len()),
         })
     }
 
@@ -149,6 +158,10 @@ impl StaticOptimization {
         self.check_frame(f)?;
         if !self.fill(f, &mut d.a_vals, &mut d.b, &mut d.q) {
             return Ok(self.mark(d, FrameStatus::NonFiniteInput));
+        }
+        if self.settings.warm_start && self.settings.polish && self.warm_frame(d, f) {
+            d.status = FrameStatus::Warm;
+            return Ok(FrameStatus::Warm);
         }
         d.solver.set_a_values(&d.a_vals)?;
         d.solver.set_b(&d.b)?;
@@ -179,6 +192,44 @@ impl StaticOptimization {
         }
         d.status = status;
         Ok(status)
+    }
+
+    /// Try the warm Newton solve; on success the outputs, KKT residuals and the next warm
+    /// start are set and Clarabel is skipped.
+    fn warm_frame(&self, d: &mut StaticOptimizationData, f: &Frame) -> bool {
+        let pol = &mut d.polish;
+        if !self.polish_warm(pol, &d.a_vals, &d.b, &d.warm) {
+            return false;
+        }
+        let s = kkt::Solution {
+            x: &pol.x,
+            z: &pol.lam,
+            z_bounds: &pol.zb,
+            a_vals: &d.a_vals,
+            b: &d.b,
+        };
+        let k = kkt::residual(self, &s, &mut d.work_kkt);
+        if !(k.max_scaled() <= self.settings.kkt_tolerance) {
+            return false;
+        }
+        let nc = self.nc();
+        d.warm
+            .store(&self.layout.bounds, (&pol.x, &pol.lam, &pol.zb), &d.b[nc..]);
+        d.kkt = k;
+        d.conic_kkt = KktResidual::default();
+        d.polished = true;
+        d.retried = false;
+        d.iterations = 0;
+        let mut o = Outputs {
+            activations: &mut d.activations,
+            controls: &mut d.controls,
+            muscle_forces: &mut d.muscle_forces,
+            reserve_forces: &mut d.reserve_forces,
+            cocontraction: &mut d.cocontraction,
+            cost: &mut d.cost,
+        };
+        self.outputs(&d.polish.x, f, &mut o);
+        true
     }
 
     fn mark(&self, d: &mut StaticOptimizationData, status: FrameStatus) -> FrameStatus {
@@ -225,6 +276,14 @@ impl StaticOptimization {
                 d.kkt = k;
                 d.polished = true;
             }
+        }
+        let nc_b = &d.b[nc..];
+        if d.polished {
+            let p = &d.polish;
+            d.warm
+                .store(&self.layout.bounds, (&p.x, &p.lam, &p.zb), nc_b);
+        } else {
+            d.warm.store(&self.layout.bounds, (x, z_eq, z_b), nc_b);
         }
         let x = if d.polished {
             &d.polish.x[..]

@@ -281,6 +281,60 @@ fn synthetic_trial_qp_and_cone_agree_and_satisfy_kkt() {
 }
 
 #[test]
+fn warm_newton_frames_equal_cold_clarabel_frames() {
+    // The warm start (Newton from the previous frame's solution and active set) must land on
+    // the optimum Clarabel + polish finds, for the QP and the power-cone exponents, and
+    // through active bounds (max activation 0.3 here: the synthetic trial was made with a up to 0.6).
+    let tr = synthetic::synthetic_trial(10, 18, 3, 200);
+    let muscles: Vec<SoMuscle> = tr
+        .muscles
+        .iter()
+        .map(|m| SoMuscle {
+            max_activation: 0.3,
+            ..m.clone()
+        })
+        .collect();
+    for p in [2.0, 3.0, 2.5] {
+        let run = |warm_start: bool| {
+            let s = StaticOptSettings {
+                warm_start,
+                ..StaticOptSettings::with_exponent(p)
+            };
+            let so = StaticOptimization::new(
+                tr.coordinates.clone(),
+                muscles.clone(),
+                tr.reserves.clone(),
+                s,
+            )
+            .unwrap();
+            so.solve_trial(&tr.frames).unwrap()
+        };
+        let (warm, cold) = (run(true), run(false));
+        let n_warm = warm
+            .status
+            .iter()
+            .filter(|s| **s == FrameStatus::Warm)
+            .count();
+        assert!(n_warm > 150, "p = {p}: only {n_warm} of 200 frames warm");
+        assert!(!cold.status.contains(&FrameStatus::Warm));
+        assert_eq!(warm.n_solved(), 200);
+        assert!(warm.max_kkt() <= 1e-9, "p = {p}: KKT {}", warm.max_kkt());
+        let mut saturated = 0;
+        for k in 0..200 {
+            for i in 0..18 {
+                let (a, b) = (warm.activations[k][i], cold.activations[k][i]);
+                assert!(
+                    (a - b).abs() < 1e-8,
+                    "p = {p} frame {k} muscle {i}: {a} vs {b}"
+                );
+                saturated += usize::from(a == 0.3);
+            }
+        }
+        assert!(saturated > 0, "p = {p}: no active upper bound exercised");
+    }
+}
+
+#[test]
 fn per_frame_reserve_columns_match_coordinate_reserves() {
     // Two coordinates; a per-frame reserve with column (0.5, 0) and F° = 2 acts like a
     // coordinate reserve on q0 with F° = 1, for every exponent form.
