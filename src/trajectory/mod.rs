@@ -100,9 +100,17 @@ impl Trajectory {
         }
     }
 
+    /// Bytes to reserve for the text of the table (≈ 24 per number plus the labels), so the
+    /// string is not regrown row by row.
+    fn text_capacity(&self) -> usize {
+        let labels: usize = self.labels.iter().map(|l| l.len() + 1).sum();
+        256 + labels + 24 * self.time.len() * (self.labels.len() + 1)
+    }
+
     /// CSV text: header `time,<labels>` then one line per row.
     pub fn to_csv(&self) -> String {
-        let mut s = String::from("time");
+        let mut s = String::with_capacity(self.text_capacity());
+        s.push_str("time");
         for l in &self.labels {
             s.push(',');
             s.push_str(l);
@@ -123,12 +131,13 @@ impl Trajectory {
     /// OpenSim storage text (version 1 header, tab-separated). Numbers are the shortest text
     /// that reads back to the same `f64` (as [`Self::to_csv`]; `NaN`, `inf` for non-finite).
     pub fn to_sto(&self, name: &str) -> String {
-        let mut s = format!(
+        let mut s = String::with_capacity(self.text_capacity());
+        s.push_str(&format!(
             "{name}\nversion=1\nnRows={}\nnColumns={}\ninDegrees={}\nendheader\ntime",
             self.time.len(),
             self.labels.len() + 1,
             if self.in_degrees { "yes" } else { "no" }
-        );
+        ));
         for l in &self.labels {
             s.push('\t');
             s.push_str(l);
