@@ -17,7 +17,8 @@ Note: OpenSim's SO applies each muscle as an override actuation a*F_active, so p
 force and damping are absent from its moment balance (tests/static_opt_trial.rs compares with
 sinew's passive force set to zero accordingly).
 Writes the full OpenSim output to target/so_oracle/ and the rows at multiples of 10 ms to
-tests/data/so/opensim_so_p<exponent>_<model>_activation.sto; prints the SO wall time.
+tests/data/so/opensim_so_p<exponent>_<model>_activation.sto (with --timing-only: into
+target/so_oracle/ instead); prints the SO wall time.
 """
 import os
 import sys
@@ -29,9 +30,13 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 G = os.path.join(ROOT, "..", "shared", "opensim", "Gait10dof18musc")
 
 
+TIMING_ONLY = "--timing-only" in sys.argv
+
+
 def main():
-    exponent = float(sys.argv[1]) if len(sys.argv) > 1 else 2.0
-    kind = sys.argv[2] if len(sys.argv) > 2 else "dgf"
+    args = [a for a in sys.argv[1:] if a != "--timing-only"]
+    exponent = float(args[0]) if len(args) > 0 else 2.0
+    kind = args[1] if len(args) > 1 else "dgf"
     out = os.path.join(ROOT, "target", "so_oracle", f"p{exponent:g}_{kind}")
     os.makedirs(out, exist_ok=True)
     path = os.path.join(G, "subject01.osim")
@@ -82,6 +87,8 @@ def main():
         sys.exit("AnalyzeTool failed")
     src = os.path.join(out, "subject01_walk_StaticOptimization_activation.sto")
     fixture = os.path.join(ROOT, "tests", "data", "so", f"opensim_so_p{exponent:g}_{kind}_activation.sto")
+    if TIMING_ONLY:  # benchmark runs leave the committed fixtures alone
+        fixture = os.path.join(out, "activation_10ms.sto")
     subsample(src, fixture)
     print(f"OpenSim {osim.__version__}: SO p={exponent:g} ({kind}) {wall:.2f} s; wrote {fixture}")
 

@@ -58,11 +58,31 @@ pub fn run(
     .map_err(|e| inputs.invalid(format!("inverse dynamics: {e}")))?;
     let id_s = t1.elapsed().as_secs_f64();
     std::fs::create_dir_all(out_dir).map_err(|e| Error::io(out_dir, e))?;
-    write_file(&out_dir.join("problem.toml"), source_text.as_bytes())?;
-    write_file(
-        &out_dir.join(&inputs.id_file),
-        tau.to_sto(&tau.name).as_bytes(),
-    )?;
+    // The resolved input and the generalised forces are written by a second thread while
+    // static optimisation builds its frames (formatting and fsync overlap the work).
+    std::thread::scope(|sc| {
+        let writer = sc.spawn(|| {
+            write_file(&out_dir.join("problem.toml"), source_text.as_bytes())?;
+            write_file(
+                &out_dir.join(&inputs.id_file),
+                tau.to_sto(&tau.name).as_bytes(),
+            )
+        });
+        let r = finish_run(spec, &inputs, &tau, setup, out_dir, t0, [load_s, id_s]);
+        writer.join().expect("table writer panicked")?;
+        r
+    })
+}
+
+fn finish_run(
+    spec: &AnalysisFile,
+    inputs: &Inputs,
+    tau: &crate::trajectory::Trajectory,
+    setup: Option<so::Setup>,
+    out_dir: &Path,
+    t0: Instant,
+    [load_s, id_s]: [f64; 2],
+) -> Result<RunOutcome, Error> {
     let mut summary = serde_json::json!({
         "problem": spec.name,
         "study": spec.study.kind.as_str(),
@@ -91,7 +111,7 @@ pub fn run(
                 evaluation_s: id_s,
             }
         }
-        Some(s) => s.run(spec, &inputs, &tau, out_dir, &mut summary, [load_s, id_s])?,
+        Some(s) => s.run(spec, inputs, tau, out_dir, &mut summary, [load_s, id_s])?,
     };
     summary["seconds"]["total"] = t0.elapsed().as_secs_f64().into();
     let text = serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n";

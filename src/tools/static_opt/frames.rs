@@ -196,7 +196,22 @@ fn build_rows(
             reserve_columns: None,
         };
         model.moment_arms(&mut dd, &kin.q[k], &mut lengths, &mut f.moment_arms);
-        model.muscle_lengths_and_speeds(&mut d, &kin.q[k], &kin.v[k]);
+        if nq == model.nv() {
+            // ℓ̇ = (∂ℓ/∂q) q̇ = −R q̇: no second kinematics pass (exact, and valid for
+            // polynomial-surrogate paths too).
+            d.lengths.copy_from_slice(&lengths);
+            for (i, s) in d.speeds.iter_mut().enumerate() {
+                let r = &f.moment_arms[i * nq..(i + 1) * nq];
+                *s = -r.iter().zip(&kin.v[k]).map(|(a, b)| a * b).sum::<f64>();
+            }
+            if per_frame {
+                model
+                    .skeleton
+                    .forward_kinematics(&mut d.skeleton, &kin.q[k]);
+            }
+        } else {
+            model.muscle_lengths_and_speeds(&mut d, &kin.q[k], &kin.v[k]);
+        }
         force_coefficients(
             &model.muscles.muscles,
             opts.force,

@@ -252,16 +252,33 @@ impl TrialResult {
     /// reserve, KKT, iterations) into `dir`; `reserve_weights` are the reserves' cost weights.
     pub fn write(&self, dir: &Path, prefix: &str, reserve_weights: &[f64]) -> std::io::Result<()> {
         std::fs::create_dir_all(dir)?;
-        let act = self.activation_table().to_sto("Static Optimization");
-        write_atomic(
-            &dir.join(format!("{prefix}_StaticOptimization_activation.sto")),
-            act.as_bytes(),
-        )?;
-        let frc = self.force_table().to_sto("Static Optimization");
-        write_atomic(
-            &dir.join(format!("{prefix}_StaticOptimization_force.sto")),
-            frc.as_bytes(),
-        )?;
+        let activation = || {
+            let text = self.activation_table().to_sto("Static Optimization");
+            let name = format!("{prefix}_StaticOptimization_activation.sto");
+            write_atomic(&dir.join(name), text.as_bytes())
+        };
+        let force = || {
+            let text = self.force_table().to_sto("Static Optimization");
+            let name = format!("{prefix}_StaticOptimization_force.sto");
+            write_atomic(&dir.join(name), text.as_bytes())
+        };
+        let frames = || {
+            let text = self.frames_csv(reserve_weights);
+            write_atomic(&dir.join(format!("{prefix}_frames.csv")), text.as_bytes())
+        };
+        // Three independent files: formatted and written side by side.
+        std::thread::scope(|sc| {
+            let a = sc.spawn(activation);
+            let f = sc.spawn(force);
+            let r = frames();
+            for h in [a, f] {
+                h.join().expect("table writer panicked")?;
+            }
+            r
+        })
+    }
+
+    fn frames_csv(&self, reserve_weights: &[f64]) -> String {
         let mut csv = String::from(
             "time,status,cost,reserve_cost,max_abs_reserve,max_reserve,kkt,iterations\n",
         );
@@ -278,6 +295,6 @@ impl TrialResult {
                 self.iterations[k]
             ));
         }
-        write_atomic(&dir.join(format!("{prefix}_frames.csv")), csv.as_bytes())
+        csv
     }
 }
