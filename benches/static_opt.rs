@@ -4,6 +4,9 @@
 //! frames/s, whole-trial seconds, iterations, KKT, and the speed-up over OpenSim 4.6
 //! StaticOptimization's measured 16 s (α = 2) and 125 s (α = 3) for that trial (issue 9).
 //!
+//! Each exponent runs with the warm start (Newton from the previous frame, the default) and
+//! without it (Clarabel on every frame), same process, for the ratio.
+//!
 //! Run: `cargo bench --bench static_opt` (one thread; `SO_THREADS=2` splits the frames over
 //! two threads). Times include solver setup; best of 3 runs.
 
@@ -13,12 +16,21 @@ use std::time::Instant;
 
 fn main() {
     let t = synthetic_trial(10, 18, 3, 1321);
-    for (p, opensim_s) in [(2.0, 16.0), (3.0, 125.0)] {
+    for (p, opensim_s, warm_start) in [
+        (2.0, 16.0, true),
+        (2.0, 16.0, false),
+        (3.0, 125.0, true),
+        (3.0, 125.0, false),
+    ] {
+        let settings = StaticOptSettings {
+            warm_start,
+            ..StaticOptSettings::with_exponent(p)
+        };
         let so = StaticOptimization::new(
             t.coordinates.clone(),
             t.muscles.clone(),
             t.reserves.clone(),
-            StaticOptSettings::with_exponent(p),
+            settings,
         )
         .unwrap();
         let threads: usize = std::env::var("SO_THREADS").map_or(1, |v| v.parse().unwrap());
@@ -50,6 +62,8 @@ fn main() {
                 "bench": "static_opt",
                 "exponent": p,
                 "threads": threads,
+                "warm_start": warm_start,
+                "warm_frames": r.status.iter().filter(|s| s.label() == "warm").count(),
                 "qp": so.is_qp(),
                 "frames": n,
                 "solved": r.n_solved(),
