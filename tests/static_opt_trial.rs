@@ -80,13 +80,8 @@ fn build(dir: &std::path::Path) -> (Model, Vec<String>, Vec<ActuatorDef>, Vec<Fr
     (model, names, defs, frames)
 }
 
-fn solve(
-    model: &Model,
-    coords: &[String],
-    defs: &[ActuatorDef],
-    frames: &[FrameData],
-    p: f64,
-) -> TrialResult {
+/// The SO problem of the trial with exponent `p` (OpenSim's reserves and activation bounds).
+fn problem(model: &Model, coords: &[String], defs: &[ActuatorDef], p: f64) -> StaticOptimization {
     let dir = common::shared::shared(DIR).unwrap();
     let file = read_actuators(&dir.join("gait10dof_Reserve_Actuators.xml")).unwrap();
     assert_eq!(file.actuators.len(), defs.len());
@@ -102,14 +97,23 @@ fn solve(
             ..SoMuscle::new(&m.params.name)
         })
         .collect();
-    let so = StaticOptimization::new(
+    StaticOptimization::new(
         coords.to_vec(),
         muscles,
         reserves,
         StaticOptSettings::with_exponent(p),
     )
-    .unwrap();
-    so.solve_trial(frames).unwrap()
+    .unwrap()
+}
+
+fn solve(
+    model: &Model,
+    coords: &[String],
+    defs: &[ActuatorDef],
+    frames: &[FrameData],
+    p: f64,
+) -> TrialResult {
+    problem(model, coords, defs, p).solve_trial(frames).unwrap()
 }
 
 /// Per-muscle RMS of sinew − OpenSim over the reference rows (matched by time).
@@ -194,4 +198,61 @@ fn gait10dof18musc_static_optimisation_matches_opensim() {
     }
     let bad: Vec<_> = rms.iter().filter(|(_, e, _)| *e > TOLERANCE).collect();
     assert!(bad.is_empty(), "RMS > {TOLERANCE}: {bad:?}");
+}
+
+/// Issue 9 item 5, α = 3: each frame's KKT residual is ≤ 1e-7 (checked over the whole trial
+/// above), and a sample of frames (every 100th, 14 frames) is re-solved by Ipopt as a smooth NLP
+/// with exact derivatives (`tests/common/so_nlp.rs`, tolerance 1e-12). Activations and
+/// controls must agree to 1e-6, and costs to 1e-8 relative. α = 2 is checked the same way.
+#[cfg(feature = "ipopt")]
+#[test]
+fn measured_trial_frames_match_ipopt() {
+    use sinew::backends::ipopt::{IpoptSettings, IpoptSolver};
+    let Some(dir) = common::shared::shared(DIR) else {
+        return;
+    };
+    let (model, coords, defs, frames) = build(&dir);
+    let ipopt = IpoptSolver::new(IpoptSettings {
+        tol: 1e-12,
+        print_level: 0,
+        ..IpoptSettings::default()
+    });
+    for p in [3.0, 2.0] {
+        let so = problem(&model, &coords, &defs, p);
+        let r = so.solve_trial(&frames).unwrap();
+        assert_eq!(r.n_solved(), frames.len(), "{:?}", r.unsolved_report());
+        assert!(
+            r.max_kkt() <= 1e-7,
+            "p = {p}: largest scaled KKT {}",
+            r.max_kkt()
+        );
+        let mut worst = 0.0f64;
+        for k in (0..frames.len()).step_by(100) {
+            let mut nlp = common::so_nlp::FrameNlp::new(so.muscles(), so.reserves(), &frames[k], p);
+            let sol = ipopt.solve(&mut nlp, &mut sinew::observe::Silent).unwrap();
+            assert!(
+                sol.converged(),
+                "Ipopt p = {p}, t = {}: {:?}",
+                r.time[k],
+                sol.status
+            );
+            let x = r.activations[k].iter().chain(&r.controls[k]);
+            let dx = x.zip(&sol.x).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            assert!(
+                dx < 1e-6,
+                "p = {p}, t = {}: max |x − x_ipopt| = {dx:e}",
+                r.time[k]
+            );
+            let dc = (r.cost[k] - sol.objective).abs() / sol.objective.max(1.0);
+            assert!(
+                dc < 1e-8,
+                "p = {p}, t = {}: cost {} vs Ipopt {}",
+                r.time[k],
+                r.cost[k],
+                sol.objective
+            );
+            worst = worst.max(dx);
+        }
+        println!("p = {p}: 14 sample frames agree with Ipopt, max |Δx| = {worst:.1e}");
+    }
 }

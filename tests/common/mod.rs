@@ -3,6 +3,7 @@
 
 pub mod cli;
 pub mod shared;
+pub mod so_nlp;
 
 use sinew::nlp::{EvalResult, Nlp, Sparsity};
 

@@ -99,7 +99,7 @@ fn finish_run(
     let outcome = match setup {
         None => {
             summary["seconds"] = serde_json::json!({"load": load_s, "inverse_dynamics": id_s});
-            summary["peak_abs"] = peaks(&tau);
+            summary["peak_abs"] = peaks(tau);
             RunOutcome {
                 converged: true,
                 status: format!("inverse dynamics of {} frames", tau.time.len()),
