@@ -186,7 +186,7 @@ pub fn parse_with_by<T>(
     let body = toml::to_string(&doc).map_err(|e| invalid(path, &e.to_string()))?;
     match parse(&body, path) {
         Ok(p) => Ok((p, header(path, overrides) + &leading_comments(text) + &body)),
-        Err(e) => Err(blame(e, &body, text, path, overrides)),
+        Err(e) => Err(blame(e, &body, text, path, overrides, parse)),
     }
 }
 
@@ -209,7 +209,14 @@ fn invalid(path: &Path, message: &str) -> SpecError {
 /// Attribute an error of the resolved document to the last override whose key it names;
 /// otherwise report the original file's own error (with its own line numbers), or the
 /// resolved document's error when only the combination fails.
-fn blame(e: SpecError, body: &str, text: &str, path: &Path, overrides: &[Override]) -> SpecError {
+fn blame<T>(
+    e: SpecError,
+    body: &str,
+    text: &str,
+    path: &Path,
+    overrides: &[Override],
+    parse: fn(&str, &Path) -> Result<T, SpecError>,
+) -> SpecError {
     let (message, key) = match &e {
         SpecError::Parse { line, message, .. } => (
             message.clone(),
@@ -232,7 +239,8 @@ fn blame(e: SpecError, body: &str, text: &str, path: &Path, overrides: &[Overrid
             message: message.strip_prefix(&own).unwrap_or(&message).to_string(),
         };
     }
-    match super::parse(text, path) {
+    // The file's own parser (walking, analysis, …), not the generic problem parser.
+    match parse(text, path) {
         Err(original) => original,
         Ok(_) => SpecError::Invalid {
             path: path.into(),
@@ -328,6 +336,28 @@ mod tests {
         assert_eq!(e, "'x' is an integer, not a table");
         let e = apply(&mut doc, &o("goal[2].w=1")).unwrap_err();
         assert!(e.contains("has 2 entries"), "{e}");
+    }
+
+    #[test]
+    fn a_bad_override_of_a_walking_file_is_blamed_by_the_walking_parser() {
+        // The native main job has no [output] table: the error must come from the walking
+        // schema (naming the key), not from the generic problem parser ("unknown variant
+        // `predict`" before).
+        let text = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/problems/gait2d/predict.toml"
+        ))
+        .unwrap();
+        let e = parse_with_by(
+            &text,
+            Path::new("predict.toml"),
+            &[o("output.plots=false")],
+            super::super::parse_walking,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("'output'"), "{e}");
+        assert!(!e.contains("unknown variant"), "{e}");
     }
 
     #[test]
