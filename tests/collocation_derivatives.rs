@@ -7,7 +7,9 @@ use sinew::nlp::Nlp;
 use sinew::ocp::*;
 use sinew::scalar::Real;
 use sinew::trajectory::Trajectory;
-use sinew::transcription::{Collocation, CollocationSettings, MeshSpec, Scheme, SparsityDetection};
+use sinew::transcription::{
+    Collocation, CollocationSettings, MeshSpec, MidpointControls, Scheme, SparsityDetection,
+};
 
 /// A pendulum in implicit form: states (θ, ω), controls (torque, α = ω̇), parameter damping c;
 /// `ẋ = (ω, α)`, residual `m l² α + m g l sin θ + c ω − torque = 0`.
@@ -37,6 +39,9 @@ impl PhaseDynamics for ImplicitPendulum {
     }
     fn residual_name(&self, _i: usize) -> String {
         "inverse dynamics".into()
+    }
+    fn control_is_derivative(&self, i: usize) -> bool {
+        i == 1 // alpha = ω̇
     }
     fn xdot<T: Real>(&self, x: &[T], u: &[T], _p: &[T], xdot: &mut [T]) {
         xdot[0] = x[1];
@@ -126,11 +131,18 @@ fn phase(free_time: bool) -> Phase<ImplicitPendulum, Terms> {
 
 fn check(scheme: Scheme, free_time: bool) {
     for sparsity in [SparsityDetection::Dense, SparsityDetection::Probed] {
-        check_with(scheme, free_time, sparsity);
+        for mid in [MidpointControls::Free, MidpointControls::Interpolated] {
+            check_with(scheme, free_time, sparsity, mid);
+        }
     }
 }
 
-fn check_with(scheme: Scheme, free_time: bool, sparsity: SparsityDetection) {
+fn check_with(
+    scheme: Scheme,
+    free_time: bool,
+    sparsity: SparsityDetection,
+    midpoint_controls: MidpointControls,
+) {
     let settings = CollocationSettings {
         scheme,
         mesh: MeshSpec::Points(vec![0.0, 0.2, 0.5, 1.0]),
@@ -139,6 +151,7 @@ fn check_with(scheme: Scheme, free_time: bool, sparsity: SparsityDetection) {
         // Three threads over 7 (or 4) points: uneven chunks exercise the parallel paths.
         threads: 3,
         structured_hessian: true,
+        midpoint_controls,
     };
     let mut nlp = Collocation::new(Ocp::new(phase(free_time)), settings).unwrap();
     let x: Vec<f64> = (0..nlp.num_variables())
@@ -147,8 +160,23 @@ fn check_with(scheme: Scheme, free_time: bool, sparsity: SparsityDetection) {
     let rep = check_derivatives(&mut nlp, &x, 5).unwrap();
     assert!(
         rep.passed(1e-6),
-        "{scheme:?} free_time={free_time} {sparsity:?}\n{rep}"
+        "{scheme:?} free_time={free_time} {sparsity:?} {midpoint_controls:?}\n{rep}"
     );
+    // Interpolated midpoint controls: one row per interval for `torque` (not for the
+    // derivative control `alpha`), valued u_mid − (u_a + u_b)/2.
+    let extra = match (scheme, midpoint_controls) {
+        (Scheme::HermiteSimpson, MidpointControls::Interpolated) => 3,
+        _ => 0,
+    };
+    let mut g = vec![0.0; nlp.num_constraints()];
+    nlp.constraints(&x, &mut g).unwrap();
+    let l = nlp.layout();
+    assert_eq!(l.n_rows - l.midpoint_control_row(), extra);
+    for (r, a, m, b, i) in l.midpoint_control_rows() {
+        assert_eq!(i, 0);
+        let u = |j: usize| x[l.col(j, l.nx + i)];
+        assert!((g[r] - (u(m) - 0.5 * (u(a) + u(b)))).abs() < 1e-15);
+    }
     // The objective is the sum of the reported goals.
     let goals = nlp.goal_values(&x);
     let total: f64 = goals.iter().map(|g| g.1).sum();
@@ -179,7 +207,10 @@ fn hermite_simpson_free_time() {
 
 #[test]
 fn rows_and_variables_are_named() {
-    let s = CollocationSettings::new(Scheme::HermiteSimpson, 3);
+    let s = CollocationSettings {
+        midpoint_controls: MidpointControls::Interpolated,
+        ..CollocationSettings::new(Scheme::HermiteSimpson, 3)
+    };
     let nlp = Collocation::new(Ocp::new(phase(true)), s).unwrap();
     let names: Vec<String> = (0..nlp.num_constraints())
         .map(|j| nlp.constraint_name(j))
@@ -191,9 +222,13 @@ fn rows_and_variables_are_named() {
         "path path0 @ node 3",
         "periodicity omega → omega",
         "average speed theta",
+        "midpoint control torque @ interval 2",
     ] {
         assert!(names.iter().any(|n| n == expected), "{expected} missing");
     }
+    assert!(!names
+        .iter()
+        .any(|n| n.starts_with("midpoint control alpha")));
     let n = nlp.num_variables();
     assert_eq!(nlp.variable_name(n - 1), "final time");
     assert_eq!(nlp.variable_name(n - 2), "initial time");

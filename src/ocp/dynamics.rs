@@ -65,6 +65,13 @@ pub trait PhaseDynamics: Send + Sync {
     fn xdot<T: Real>(&self, x: &[T], u: &[T], p: &[T], xdot: &mut [T]);
     /// Implicit residuals `F(x, ẋ, u, p)` into `r` (len `n_residual`).
     fn residual<T: Real>(&self, _x: &[T], _xdot: &[T], _u: &[T], _p: &[T], _r: &mut [T]) {}
+    /// Whether control `i` is the time derivative of a state in implicit form (e.g. the
+    /// accelerations `w` of implicit multibody dynamics) rather than an input the user sets
+    /// (an excitation). Hermite–Simpson with interpolated midpoint controls leaves such
+    /// controls free at midpoints, as Moco does with its "derivative" variables.
+    fn control_is_derivative(&self, _i: usize) -> bool {
+        false
+    }
     /// Whether [`Self::add_residual_hessian`] is implemented. The transcription then takes
     /// the residual's curvature from it instead of from hyper-dual passes over the whole
     /// point function.

@@ -18,6 +18,8 @@
 //! [problem]
 //! intervals = 25
 //! transcription = "hermite-simpson"   # or "trapezoidal"
+//! midpoint_controls = "interpolated"  # Hermite–Simpson: excitations at midpoints = mean of nodes
+//!                                     # ("free": own variables)
 //! final_time = [0.4, 0.6]             # s: [lo, hi] free, or one number; track: reference range
 //! speed = 1.2                         # m/s, average forward speed (predict)
 //! [[bounds]]                          # by coordinate name; unit "deg" (default "rad") or "m"
@@ -149,6 +151,10 @@ pub struct WalkingProblem {
     /// Average forward speed (m/s; prediction).
     #[serde(default)]
     pub speed: Option<f64>,
+    /// Hermite–Simpson midpoint controls: `"free"` or `"interpolated"` (the mean of the
+    /// interval's nodes, Moco's choice; accelerations and tendon-force derivatives stay free).
+    #[serde(default)]
+    pub midpoint_controls: crate::transcription::MidpointControls,
 }
 
 fn default_hs() -> crate::transcription::Scheme {

@@ -240,6 +240,7 @@ fn settings(spec: &WalkingFile) -> CollocationSettings {
     CollocationSettings {
         scheme: spec.problem.transcription,
         mesh: MeshSpec::Uniform(spec.problem.intervals),
+        midpoint_controls: spec.problem.midpoint_controls,
         ..CollocationSettings::default()
     }
 }

@@ -121,6 +121,12 @@ pub fn jacobian(
             src.push(JacSrc::Const(coeff));
         }
     }
+    for (r, a, m, b, i) in l.midpoint_control_rows() {
+        for (j, coeff) in [(a, -0.5), (m, 1.0), (b, -0.5)] {
+            s.push(r, l.col(j, l.nx + i));
+            src.push(JacSrc::Const(coeff));
+        }
+    }
     (s, src)
 }
 

@@ -25,6 +25,20 @@ pub enum Scheme {
     HermiteSimpson,
 }
 
+/// The controls at Hermite–Simpson midpoints.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MidpointControls {
+    /// Free variables, like the states there.
+    #[default]
+    Free,
+    /// `u_{k+½} = (u_k + u_{k+1})/2` for every control that is not a state derivative
+    /// ([`crate::ocp::PhaseDynamics::control_is_derivative`]): linear rows after the boundary
+    /// rows. This is Moco's default. It removes the node/midpoint zig-zag that free midpoint
+    /// controls allow.
+    Interpolated,
+}
+
 /// The mesh of a transcription.
 #[derive(Clone, Debug, PartialEq)]
 pub enum MeshSpec {
@@ -52,6 +66,8 @@ pub struct CollocationSettings {
     /// ([`crate::ocp::PhaseDynamics::has_residual_hessian`]); `false` differentiates the whole
     /// point function by hyper-dual passes (a reference for tests and benchmarks).
     pub structured_hessian: bool,
+    /// Hermite–Simpson midpoint controls (ignored by the trapezoidal scheme).
+    pub midpoint_controls: MidpointControls,
 }
 
 /// Threads used by default: the machine's available parallelism (at most 8).
@@ -68,6 +84,7 @@ impl Default for CollocationSettings {
             sparsity: SparsityDetection::Probed,
             threads: default_threads(),
             structured_hessian: true,
+            midpoint_controls: MidpointControls::Free,
         }
     }
 }
@@ -78,10 +95,7 @@ impl CollocationSettings {
         Self {
             scheme,
             mesh: MeshSpec::Uniform(intervals),
-            scale_variables: false,
-            sparsity: SparsityDetection::Probed,
-            threads: default_threads(),
-            structured_hessian: true,
+            ..Self::default()
         }
     }
 }
@@ -183,7 +197,13 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             Scheme::Trapezoidal => trapezoidal::stencil(&mesh),
             Scheme::HermiteSimpson => hermite_simpson::stencil(&mesh),
         };
-        let layout = Layout::new(&phase, &stencil);
+        let interpolated: Vec<usize> = match settings.midpoint_controls {
+            MidpointControls::Free => Vec::new(),
+            MidpointControls::Interpolated => (0..phase.controls.len())
+                .filter(|&i| !p.dynamics.control_is_derivative(i))
+                .collect(),
+        };
+        let layout = Layout::new(&phase, &stencil, &interpolated);
         let dims = PointDims::new(&phase, p.terms.n_integrands());
         let mut me = Self {
             dynamics: p.dynamics,

@@ -8,6 +8,10 @@
 //! ```
 //!
 //! Quadrature (Simpson) `∫ l dt ≈ Σ_k h_k/6 (l_k + 4 l_{k+½} + l_{k+1})`.
+//!
+//! With [`super::MidpointControls::Interpolated`], rows `u_{k+½} − (u_k + u_{k+1})/2 = 0`
+//! tie the midpoint controls that are not state derivatives to their nodes (the stencil's
+//! `midpoints`).
 
 use super::mesh::Mesh;
 use super::stencil::{DefectBlock, DefectKind, Point, PointLabel, Stencil};
@@ -33,6 +37,7 @@ pub fn stencil(mesh: &Mesh) -> Stencil {
         }
     }
     let mut blocks = Vec::with_capacity(2 * n);
+    let midpoints = (0..n).map(|k| (2 * k, 2 * k + 1, 2 * k + 2)).collect();
     for k in 0..n {
         let (a, m, b, d) = (2 * k, 2 * k + 1, 2 * k + 2, mesh.delta(k));
         blocks.push(DefectBlock {
@@ -48,5 +53,9 @@ pub fn stencil(mesh: &Mesh) -> Stencil {
             f: vec![(a, -d / 6.0), (m, -4.0 * d / 6.0), (b, -d / 6.0)],
         });
     }
-    Stencil { points, blocks }
+    Stencil {
+        points,
+        blocks,
+        midpoints,
+    }
 }

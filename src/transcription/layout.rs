@@ -3,7 +3,9 @@
 //! Variables: for each point `j` (time order) its states then controls (`nz = nx + nu`
 //! values at `j·nz`), then the `np` parameters, then `t_0` and `t_f` when free.
 //! Constraint rows: `nx` rows per defect block (interval order), then the implicit residuals
-//! and path constraints of each point, then the linear boundary rows.
+//! and path constraints of each point, then the linear boundary rows, then (Hermite–Simpson
+//! with interpolated midpoint controls) one row per interval and interpolated control,
+//! `u_{k+½} − (u_k + u_{k+1})/2` (interval order, controls inner).
 //!
 //! Names read like `"theta_dot @ midpoint 3"`, `"defect theta_dot @ interval 3"`,
 //! `"midpoint theta @ interval 3"`, `"residual qdd[knee] @ node 12"`.
@@ -38,6 +40,9 @@ pub struct Layout {
     pub n_defect_rows: usize,
     /// Number of linear boundary rows.
     pub n_linear: usize,
+    /// `(start node, midpoint, end node)` per interval and the controls interpolated there
+    /// (rows after the boundary rows).
+    pub midpoint_controls: (Vec<(usize, usize, usize)>, Vec<usize>),
     /// Number of rows.
     pub n_rows: usize,
     names: Names,
@@ -56,8 +61,9 @@ struct Names {
 }
 
 impl Layout {
-    /// The layout of `phase` on `stencil`.
-    pub fn new(phase: &CheckedPhase, stencil: &Stencil) -> Self {
+    /// The layout of `phase` on `stencil`, with the controls `interpolated` tied to their
+    /// nodes at every midpoint.
+    pub fn new(phase: &CheckedPhase, stencil: &Stencil, interpolated: &[usize]) -> Self {
         let (nx, nu, np) = (
             phase.states.len(),
             phase.controls.len(),
@@ -77,6 +83,12 @@ impl Layout {
         let tf = take(!phase.final_time.is_fixed());
         let n_defect_rows = stencil.blocks.len() * nx;
         let n_linear = phase.rows.len();
+        let midpoint_controls = if interpolated.is_empty() {
+            (Vec::new(), Vec::new())
+        } else {
+            (stencil.midpoints.clone(), interpolated.to_vec())
+        };
+        let n_mid = midpoint_controls.0.len() * midpoint_controls.1.len();
         let names = Names {
             states: phase.states.iter().map(|v| v.name.clone()).collect(),
             controls: phase.controls.iter().map(|v| v.name.clone()).collect(),
@@ -100,7 +112,8 @@ impl Layout {
             n_vars: next,
             n_defect_rows,
             n_linear,
-            n_rows: n_defect_rows + n_points * (nr + npath) + n_linear,
+            n_rows: n_defect_rows + n_points * (nr + npath) + n_linear + n_mid,
+            midpoint_controls,
             names,
         }
     }
@@ -129,7 +142,24 @@ impl Layout {
     }
     /// First linear boundary row.
     pub fn linear_row(&self) -> usize {
-        self.n_rows - self.n_linear
+        self.midpoint_control_row() - self.n_linear
+    }
+    /// First midpoint-control row.
+    pub fn midpoint_control_row(&self) -> usize {
+        let (m, c) = &self.midpoint_controls;
+        self.n_rows - m.len() * c.len()
+    }
+    /// Midpoint-control rows: `(row, start node, midpoint, end node, control)`.
+    pub fn midpoint_control_rows(
+        &self,
+    ) -> impl Iterator<Item = (usize, usize, usize, usize, usize)> + '_ {
+        let (m, c) = &self.midpoint_controls;
+        let r0 = self.midpoint_control_row();
+        m.iter().enumerate().flat_map(move |(k, &(a, mid, b))| {
+            c.iter()
+                .enumerate()
+                .map(move |(n, &i)| (r0 + k * c.len() + n, a, mid, b, i))
+        })
     }
     /// Column of an endpoint variable (`None` for a fixed time).
     pub fn endvar(&self, v: EndVar) -> Option<usize> {
@@ -173,6 +203,13 @@ impl Layout {
         if r < self.n_defect_rows {
             let (b, i) = (r / self.nx, r % self.nx);
             return n.blocks[b].replace("{}", &n.states[i]);
+        }
+        if r >= self.midpoint_control_row() {
+            let (m, c) = &self.midpoint_controls;
+            let k = r - self.midpoint_control_row();
+            let (interval, i) = (k / c.len(), c[k % c.len()]);
+            debug_assert!(interval < m.len());
+            return format!("midpoint control {} @ interval {interval}", n.controls[i]);
         }
         if r >= self.linear_row() {
             return n.linear[r - self.linear_row()].clone();

@@ -19,7 +19,7 @@ mod ratio;
 pub mod stencil;
 pub mod trapezoidal;
 
-pub use collocation::{Collocation, CollocationSettings, MeshSpec, Scheme};
+pub use collocation::{Collocation, CollocationSettings, MeshSpec, MidpointControls, Scheme};
 pub use pattern::SparsityDetection;
 
 use crate::ocp::OcpError;

@@ -77,6 +77,11 @@ impl<D: PhaseDynamics, U: PhaseTerms> Nlp for Collocation<D, U> {
         for (k, row) in self.phase.rows.iter().enumerate() {
             g[l.linear_row() + k] = self.expr(x, &row.expr);
         }
+        let nx = l.nx;
+        for (r, a, m, b, i) in l.midpoint_control_rows() {
+            let u = |j: usize| x[l.col(j, nx + i)];
+            g[r] = u(m) - 0.5 * (u(a) + u(b));
+        }
         Ok(())
     }
     fn jacobian_structure(&self) -> Sparsity {

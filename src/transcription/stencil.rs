@@ -66,6 +66,9 @@ pub struct Stencil {
     pub points: Vec<Point>,
     /// Defect blocks in interval order.
     pub blocks: Vec<DefectBlock>,
+    /// Per interval with an interior point: `(start node, midpoint, end node)` point indices
+    /// (Hermite–Simpson; empty for the trapezoidal scheme).
+    pub midpoints: Vec<(usize, usize, usize)>,
 }
 
 #[cfg(test)]

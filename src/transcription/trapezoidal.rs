@@ -35,5 +35,9 @@ pub fn stencil(mesh: &Mesh) -> Stencil {
             }
         })
         .collect();
-    Stencil { points, blocks }
+    Stencil {
+        points,
+        blocks,
+        midpoints: Vec::new(),
+    }
 }

@@ -297,6 +297,9 @@ impl PhaseDynamics for MuscleDriven {
             }
         }
     }
+    fn control_is_derivative(&self, i: usize) -> bool {
+        i >= self.model.nm() + self.model.actuators.len()
+    }
     fn control_name(&self, i: usize) -> String {
         let m = &self.model;
         let (nq, nm, na) = (m.nq(), m.nm(), m.actuators.len());
