@@ -197,29 +197,50 @@ impl StaticOptimization {
     /// Try the warm Newton solve; on success the outputs, KKT residuals and the next warm
     /// start are set and Clarabel is skipped.
     fn warm_frame(&self, d: &mut StaticOptimizationData, f: &Frame) -> bool {
-        let pol = &mut d.polish;
-        if !self.polish_warm(pol, &d.a_vals, &d.b, &d.warm) {
+        if !self.polish_warm(&mut d.polish, &d.a_vals, &d.b, &d.warm) {
             return false;
         }
-        let s = kkt::Solution {
-            x: &pol.x,
-            z: &pol.lam,
-            z_bounds: &pol.zb,
-            a_vals: &d.a_vals,
-            b: &d.b,
-        };
-        let k = kkt::residual(self, &s, &mut d.work_kkt);
+        let k = self.polish_kkt(&d.polish, &d.a_vals, &d.b, &mut d.work_kkt);
         if !(k.max_scaled() <= self.settings.kkt_tolerance) {
             return false;
         }
-        let nc = self.nc();
-        d.warm
-            .store(&self.layout.bounds, (&pol.x, &pol.lam, &pol.zb), &d.b[nc..]);
         d.kkt = k;
         d.conic_kkt = KktResidual::default();
         d.polished = true;
         d.retried = false;
         d.iterations = 0;
+        self.emit(d, f);
+        true
+    }
+
+    /// KKT residuals at the polish's point.
+    fn polish_kkt(&self, pol: &Polish, a_vals: &[f64], b: &[f64], work: &mut [f64]) -> KktResidual {
+        let s = kkt::Solution {
+            x: &pol.x,
+            z: &pol.lam,
+            z_bounds: &pol.zb,
+            a_vals,
+            b,
+        };
+        kkt::residual(self, &s, work)
+    }
+
+    /// Keep the frame's solution (the polished point if accepted, else Clarabel's) as the next
+    /// warm start and fill the outputs from it.
+    fn emit(&self, d: &mut StaticOptimizationData, f: &Frame) {
+        let (nc, nb, na) = (self.nc(), self.layout.bounds.len(), self.nm() + self.nr());
+        let rhs = &d.b[nc..];
+        let x = if d.polished {
+            let p = &d.polish;
+            d.warm
+                .store(&self.layout.bounds, (&p.x, &p.lam, &p.zb), rhs);
+            &d.polish.x[..]
+        } else {
+            let (x, z) = (d.solver.x(), d.solver.z());
+            let sol = (x, &z[..nc], &z[nc..nc + nb]);
+            d.warm.store(&self.layout.bounds, sol, rhs);
+            &x[..na]
+        };
         let mut o = Outputs {
             activations: &mut d.activations,
             controls: &mut d.controls,
@@ -228,8 +249,7 @@ impl StaticOptimization {
             cocontraction: &mut d.cocontraction,
             cost: &mut d.cost,
         };
-        self.outputs(&d.polish.x, f, &mut o);
-        true
+        self.outputs(x, f, &mut o);
     }
 
     fn mark(&self, d: &mut StaticOptimizationData, status: FrameStatus) -> FrameStatus {
@@ -249,7 +269,7 @@ impl StaticOptimization {
     }
 
     fn extract(&self, d: &mut StaticOptimizationData, f: &Frame) {
-        let (nc, na, nb) = (self.nc(), self.nm() + self.nr(), self.layout.bounds.len());
+        let (nc, nb) = (self.nc(), self.layout.bounds.len());
         let (x, z) = (d.solver.x(), d.solver.z());
         let (z_eq, z_b) = (&z[..nc], &z[nc..nc + nb]);
         let raw = kkt::Solution {
@@ -262,43 +282,14 @@ impl StaticOptimization {
         d.conic_kkt = kkt::residual(self, &raw, &mut d.work_kkt);
         d.kkt = d.conic_kkt;
         d.polished = false;
-        let pol = &mut d.polish;
-        if self.settings.polish && self.polish(pol, &d.a_vals, &d.b, (x, z_eq, z_b)) {
-            let s = kkt::Solution {
-                x: &pol.x,
-                z: &pol.lam,
-                z_bounds: &pol.zb,
-                a_vals: &d.a_vals,
-                b: &d.b,
-            };
-            let k = kkt::residual(self, &s, &mut d.work_kkt);
+        if self.settings.polish && self.polish(&mut d.polish, &d.a_vals, &d.b, (x, z_eq, z_b)) {
+            let k = self.polish_kkt(&d.polish, &d.a_vals, &d.b, &mut d.work_kkt);
             if k.max_scaled() < d.conic_kkt.max_scaled() {
                 d.kkt = k;
                 d.polished = true;
             }
         }
-        let nc_b = &d.b[nc..];
-        if d.polished {
-            let p = &d.polish;
-            d.warm
-                .store(&self.layout.bounds, (&p.x, &p.lam, &p.zb), nc_b);
-        } else {
-            d.warm.store(&self.layout.bounds, (x, z_eq, z_b), nc_b);
-        }
-        let x = if d.polished {
-            &d.polish.x[..]
-        } else {
-            &x[..na]
-        };
-        let mut o = Outputs {
-            activations: &mut d.activations,
-            controls: &mut d.controls,
-            muscle_forces: &mut d.muscle_forces,
-            reserve_forces: &mut d.reserve_forces,
-            cocontraction: &mut d.cocontraction,
-            cost: &mut d.cost,
-        };
-        self.outputs(x, f, &mut o);
+        self.emit(d, f);
     }
 
     fn outputs(&self, x: &[f64], f: &Frame, o: &mut Outputs) {
