@@ -135,3 +135,46 @@ fn every_shared_model_imports_and_names_what_it_ignores() {
         }
     }
 }
+
+/// Moment arms by virtual work (unit path tension → generalised force, no dual pass) equal the
+/// dual-number moment arms, on the joint zoo (coupled custom joints, moving and conditional
+/// points) and the two shared OpenSim models.
+#[test]
+fn moment_arms_by_virtual_work_equal_dual_moment_arms() {
+    let zoo = format!(
+        "{}/tests/data/osim/joint_zoo.osim.xml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let mut files = vec![std::path::PathBuf::from(zoo)];
+    for rel in [
+        "opensim/example2DWalking/2D_gait.osim",
+        "opensim/Gait10dof18musc/subject01.osim",
+    ] {
+        files.extend(shared::shared(rel));
+    }
+    for f in files {
+        let m = load_osim(&f).unwrap();
+        let (nq, nm) = (m.nq(), m.nm());
+        let mut dd = m.create_data::<num_dual::Dual64>();
+        let mut d = m.create_data::<f64>();
+        let (mut len, mut r, mut rv) = (vec![0.0; nm], vec![0.0; nm * nq], vec![0.0; nm * nq]);
+        for k in 0..5 {
+            let q: Vec<f64> = (0..nq)
+                .map(|j| ((j * 5 + k * 11) as f64 * 0.29).sin() * 0.8)
+                .collect();
+            m.moment_arms(&mut dd, &q, &mut len, &mut r);
+            m.muscle_lengths(&mut d, &q);
+            m.moment_arms_by_virtual_work(&mut d, &q, &mut rv)
+                .expect("point paths, nq = nv");
+            let (e, at) = sinew::numdiff::worst_mismatch(&rv, &r);
+            assert!(
+                e < 1e-12,
+                "{}: q #{k}, entry {at}: {} vs {}",
+                f.display(),
+                rv[at],
+                r[at]
+            );
+            assert!(d.f_ext.iter().all(|w| w.norm() == 0.0));
+        }
+    }
+}

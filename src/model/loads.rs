@@ -107,26 +107,76 @@ impl Model {
         forces: &[T],
         tau: &mut [T],
     ) {
-        for (p, &f) in self.paths.iter().zip(forces) {
-            let MusclePath::Points(pp) = p else {
-                panic!("apply_path_forces: polynomial paths carry no geometry");
-            };
-            let mut prev: Option<(&PathPoint, Vector3<T>)> = None;
-            for pt in pp.points.iter().filter(|p| p.is_active(q)) {
-                let x = pt.position(&d.skeleton, q);
-                if let Some((a, y)) = prev {
-                    let seg = x - y;
-                    let e = seg / seg.norm();
-                    let fa = e * f;
-                    let fb = -fa;
-                    d.f_ext[a.body()] += wrench_at_point(&fa, &y);
-                    d.f_ext[pt.body()] += wrench_at_point(&fb, &x);
-                    self.moving_point_force(d, a, q, &fa, tau);
-                    self.moving_point_force(d, pt, q, &fb, tau);
+        for (i, &f) in forces.iter().enumerate() {
+            self.apply_path_force(i, d, q, f, tau);
+        }
+    }
+
+    /// [`Self::apply_path_forces`] for path `i` alone, with tendon force `f`.
+    pub fn apply_path_force<T: Real>(
+        &self,
+        i: usize,
+        d: &mut ModelData<T>,
+        q: &[T],
+        f: T,
+        tau: &mut [T],
+    ) {
+        let MusclePath::Points(pp) = &self.paths[i] else {
+            panic!("apply_path_forces: polynomial paths carry no geometry");
+        };
+        let mut prev: Option<(&PathPoint, Vector3<T>)> = None;
+        for pt in pp.points.iter().filter(|p| p.is_active(q)) {
+            let x = pt.position(&d.skeleton, q);
+            if let Some((a, y)) = prev {
+                let seg = x - y;
+                let e = seg / seg.norm();
+                let fa = e * f;
+                let fb = -fa;
+                d.f_ext[a.body()] += wrench_at_point(&fa, &y);
+                d.f_ext[pt.body()] += wrench_at_point(&fb, &x);
+                self.moving_point_force(d, a, q, &fa, tau);
+                self.moving_point_force(d, pt, q, &fb, tau);
+            }
+            prev = Some((pt, x));
+        }
+    }
+
+    /// Moment arms `r[i * nq + j] = −∂ℓ_i/∂q_j` by virtual work, at the configuration of the
+    /// last forward kinematics in `d`: a unit tension along path `i` gives the generalised
+    /// force `−∂ℓ_i/∂q`, i.e. the wrenches of [`Self::apply_path_force`] carried to the
+    /// coordinates by [`Skeleton::add_wrench_generalized_force`] plus the moving-point terms.
+    /// Exact, with no dual pass; `None` (and `r` untouched) if a path is not a point path or
+    /// `nq ≠ nv`. `d.f_ext` is left zero.
+    ///
+    /// [`Skeleton::add_wrench_generalized_force`]: crate::model::skeleton::Skeleton::add_wrench_generalized_force
+    pub fn moment_arms_by_virtual_work(
+        &self,
+        d: &mut ModelData<f64>,
+        q: &[f64],
+        r: &mut [f64],
+    ) -> Option<()> {
+        let (nq, nm) = (self.nq(), self.nm());
+        let points = |p: &MusclePath| matches!(p, MusclePath::Points(_));
+        if nq != self.nv() || !self.paths.iter().all(points) {
+            return None;
+        }
+        assert_eq!(r.len(), nq * nm, "moment arms need nq * nm entries");
+        r.iter_mut().for_each(|x| *x = 0.0);
+        d.f_ext
+            .iter_mut()
+            .for_each(|w| *w = nalgebra::Vector6::zeros());
+        for i in 0..nm {
+            let col = &mut r[i * nq..(i + 1) * nq];
+            self.apply_path_force(i, d, q, 1.0, col);
+            for b in 0..d.f_ext.len() {
+                let w = std::mem::replace(&mut d.f_ext[b], nalgebra::Vector6::zeros());
+                if w != nalgebra::Vector6::zeros() {
+                    self.skeleton
+                        .add_wrench_generalized_force(&d.skeleton, b, &w, col);
                 }
-                prev = Some((pt, x));
             }
         }
+        Some(())
     }
 
     /// `τ_c += f·(R_B r_k'(q_c) ê_k)` for each location component `k` of a moving point.

@@ -1,5 +1,7 @@
 //! Frames of a measured trial from a model: per frame, the moment arms `R(q)` (exact, by
-//! forward-mode duals of the path lengths), the rigid-tendon force coefficients `Fᵃ`, `Fᵖ`
+//! virtual work: the generalised force of a unit tension along each path,
+//! [`Model::moment_arms_by_virtual_work`]; forward-mode duals of the path lengths where that
+//! does not apply), the rigid-tendon force coefficients `Fᵃ`, `Fᵖ`
 //! from path length and lengthening speed ([`ForceModel`]), τ from inverse dynamics, and the
 //! generalised-force columns of point/torque reserves.
 //!
@@ -195,21 +197,20 @@ fn build_rows(
             passive_force: vec![0.0; nm],
             reserve_columns: None,
         };
-        model.moment_arms(&mut dd, &kin.q[k], &mut lengths, &mut f.moment_arms);
-        if nq == model.nv() {
-            // ℓ̇ = (∂ℓ/∂q) q̇ = −R q̇: no second kinematics pass (exact, and valid for
-            // polynomial-surrogate paths too).
-            d.lengths.copy_from_slice(&lengths);
+        // Moment arms by virtual work on the f64 kinematics (which the reserve columns use
+        // too); the dual passes only where that does not apply (surrogate paths, nq ≠ nv).
+        model.muscle_lengths(&mut d, &kin.q[k]);
+        let by_work = model
+            .moment_arms_by_virtual_work(&mut d, &kin.q[k], &mut f.moment_arms)
+            .is_some();
+        if by_work {
+            // ℓ̇ = (∂ℓ/∂q) q̇ = −R q̇ (nq = nv here): no velocity pass.
             for (i, s) in d.speeds.iter_mut().enumerate() {
                 let r = &f.moment_arms[i * nq..(i + 1) * nq];
                 *s = -r.iter().zip(&kin.v[k]).map(|(a, b)| a * b).sum::<f64>();
             }
-            if per_frame {
-                model
-                    .skeleton
-                    .forward_kinematics(&mut d.skeleton, &kin.q[k]);
-            }
         } else {
+            model.moment_arms(&mut dd, &kin.q[k], &mut lengths, &mut f.moment_arms);
             model.muscle_lengths_and_speeds(&mut d, &kin.q[k], &kin.v[k]);
         }
         force_coefficients(
