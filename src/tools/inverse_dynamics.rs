@@ -91,8 +91,18 @@ pub fn inverse_dynamics(
     loads: Option<&ExternalLoads>,
     settings: &IdSettings,
 ) -> Result<Trajectory, IdError> {
-    let bodies = load_bodies(model, loads)?;
     let kin = kinematics(model, coords, settings)?;
+    inverse_dynamics_of(model, &kin, loads)
+}
+
+/// [`inverse_dynamics`] on kinematics already computed by [`kinematics`] (for callers that
+/// need them too, like static optimisation); the result's time column is `kin.time`.
+pub fn inverse_dynamics_of(
+    model: &Model,
+    kin: &Kinematics,
+    loads: Option<&ExternalLoads>,
+) -> Result<Trajectory, IdError> {
+    let bodies = load_bodies(model, loads)?;
     let mut d = model.create_data::<f64>();
     let mut values = Vec::with_capacity(kin.time.len());
     for (k, &t) in kin.time.iter().enumerate() {
@@ -122,7 +132,7 @@ pub fn inverse_dynamics(
     Ok(Trajectory {
         name: "Inverse Dynamics Generalized Forces".into(),
         in_degrees: false,
-        time: kin.time,
+        time: kin.time.clone(),
         labels,
         values,
     })

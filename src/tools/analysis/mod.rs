@@ -18,7 +18,7 @@ pub use inputs::Inputs;
 
 use super::{versions, write_file, RunOutcome};
 use crate::spec::analysis::{AnalysisFile, AnalysisKind};
-use crate::tools::inverse_dynamics::inverse_dynamics;
+use crate::tools::inverse_dynamics::{inverse_dynamics_of, kinematics, Kinematics};
 use crate::Error;
 use std::path::Path;
 use std::time::Instant;
@@ -49,13 +49,11 @@ pub fn run(
     };
     let load_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
-    let tau = inverse_dynamics(
-        &inputs.model,
-        &inputs.coordinates,
-        inputs.loads.as_ref(),
-        &inputs.settings,
-    )
-    .map_err(|e| inputs.invalid(format!("inverse dynamics: {e}")))?;
+    // One set of kinematics (q, q̇, q̈ per frame) for inverse dynamics and the SO frames.
+    let kin = kinematics(&inputs.model, &inputs.coordinates, &inputs.settings)
+        .map_err(|e| inputs.invalid(format!("kinematics: {e}")))?;
+    let tau = inverse_dynamics_of(&inputs.model, &kin, inputs.loads.as_ref())
+        .map_err(|e| inputs.invalid(format!("inverse dynamics: {e}")))?;
     let id_s = t1.elapsed().as_secs_f64();
     std::fs::create_dir_all(out_dir).map_err(|e| Error::io(out_dir, e))?;
     // The resolved input and the generalised forces are written by a second thread while
@@ -68,7 +66,15 @@ pub fn run(
                 tau.to_sto(&tau.name).as_bytes(),
             )
         });
-        let r = finish_run(spec, &inputs, &tau, setup, out_dir, t0, [load_s, id_s]);
+        let r = finish_run(
+            spec,
+            &inputs,
+            (&tau, &kin),
+            setup,
+            out_dir,
+            t0,
+            [load_s, id_s],
+        );
         writer.join().expect("table writer panicked")?;
         r
     })
@@ -77,7 +83,7 @@ pub fn run(
 fn finish_run(
     spec: &AnalysisFile,
     inputs: &Inputs,
-    tau: &crate::trajectory::Trajectory,
+    (tau, kin): (&crate::trajectory::Trajectory, &Kinematics),
     setup: Option<so::Setup>,
     out_dir: &Path,
     t0: Instant,
@@ -111,7 +117,14 @@ fn finish_run(
                 evaluation_s: id_s,
             }
         }
-        Some(s) => s.run(spec, inputs, tau, out_dir, &mut summary, [load_s, id_s])?,
+        Some(s) => s.run(
+            spec,
+            inputs,
+            (tau, kin),
+            out_dir,
+            &mut summary,
+            [load_s, id_s],
+        )?,
     };
     summary["seconds"]["total"] = t0.elapsed().as_secs_f64().into();
     let text = serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n";

@@ -5,7 +5,7 @@
 use super::inputs::{did_you_mean, Inputs};
 use crate::backends::clarabel::ClarabelSettings;
 use crate::spec::analysis::{ActivationBounds, AnalysisFile, SoSpec};
-use crate::tools::inverse_dynamics::kinematics;
+use crate::tools::inverse_dynamics::Kinematics;
 use crate::tools::static_opt::frames::{build_frames, spanned_coordinates, FrameOptions};
 use crate::tools::static_opt::report::{summarise, write_report};
 use crate::tools::static_opt::reserves::{read_actuators, ActuatorDef, ActuatorKind};
@@ -103,20 +103,18 @@ impl Setup {
         self,
         spec: &AnalysisFile,
         inputs: &Inputs,
-        tau: &Trajectory,
+        (tau, kin): (&Trajectory, &Kinematics),
         out_dir: &Path,
         summary: &mut Value,
         [load_s, id_s]: [f64; 2],
     ) -> Result<RunOutcome, Error> {
         let t0 = Instant::now();
-        let kin = kinematics(&inputs.model, &inputs.coordinates, &inputs.settings)
-            .map_err(|e| inputs.invalid(format!("kinematics: {e}")))?;
         let opts = FrameOptions {
             force: self.spec.force,
             passive: self.spec.passive_force,
         };
         let threads = self.threads();
-        let mut frames = build_frames(&inputs.model, &kin, &tau.values, &self.defs, opts, threads)
+        let mut frames = build_frames(&inputs.model, kin, &tau.values, &self.defs, opts, threads)
             .map_err(|e| inputs.invalid(e.to_string()))?;
         let spans = spanned_coordinates(&mut frames, self.coordinates.len(), MOMENT_ARM_ZERO);
         let mut muscles = self.muscles.clone();
