@@ -181,19 +181,30 @@ fn bad_options_and_settings_are_errors() {
     assert!(err.to_string().contains("constr_viol_tol"), "{err}");
 }
 
+/// Many short solves from several threads, so that creating and freeing one problem overlaps
+/// another thread's solve. With Ipopt 3.11 and sequential MUMPS, freeing a problem terminates its
+/// MUMPS instance and touches process-wide state; once that ran outside the solver lock, and CI
+/// aborted with heap corruption ("malloc_consolidate(): unaligned fastbin chunk detected").
 #[test]
-fn concurrent_solves_do_not_hang() {
+fn concurrent_solves_do_not_hang_or_corrupt() {
     let handles: Vec<_> = (0..4)
         .map(|_| {
             std::thread::spawn(|| {
-                solver(Hessian::Exact)
-                    .solve(&mut Hs071::default(), &mut Silent)
-                    .unwrap()
+                (0..40)
+                    .map(|_| {
+                        solver(Hessian::Exact)
+                            .solve(&mut Hs071::default(), &mut Silent)
+                            .unwrap()
+                            .status
+                    })
+                    .collect::<Vec<_>>()
             })
         })
         .collect();
     for h in handles {
-        assert_eq!(h.join().unwrap().status, SolveStatus::Solved);
+        for status in h.join().unwrap() {
+            assert_eq!(status, SolveStatus::Solved);
+        }
     }
 }
 

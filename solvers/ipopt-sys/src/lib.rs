@@ -8,7 +8,9 @@
 //! - `GetIpoptCurrentIterate` / `GetIpoptCurrentViolations` exist only from 3.14.
 //!
 //! Ipopt up to 3.12 with Debian's MUMPS is not safe to run in two threads at once (MUMPS
-//! hangs): callers must serialise solves when [`NEEDS_GLOBAL_LOCK`] is true.
+//! hangs, and its interface keeps a process-wide instance count): when [`NEEDS_GLOBAL_LOCK`] is
+//! true, callers must serialise the whole life of a problem, from `CreateIpoptProblem` to
+//! `FreeIpoptProblem` (freeing terminates the problem's MUMPS instance), not only `IpoptSolve`.
 #![allow(non_camel_case_types, non_snake_case)]
 
 use std::os::raw::{c_char, c_int, c_void};

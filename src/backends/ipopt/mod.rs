@@ -125,6 +125,12 @@ impl IpoptSolver {
         } else {
             0
         };
+        // Old Ipopt + sequential MUMPS keeps process-wide state that is touched not only by
+        // the solve but also when a problem is created and freed (MUMPS is initialised and
+        // terminated with the application object). The lock therefore spans the whole life of
+        // the handle: `handle` is declared after `_guard`, so it is freed first.
+        let _guard =
+            ffi::NEEDS_GLOBAL_LOCK.then(|| GLOBAL_LOCK.lock().unwrap_or_else(|e| e.into_inner()));
         // SAFETY: bounds arrays have lengths n and m; Ipopt copies them.
         let raw = unsafe {
             ffi::CreateIpoptProblem(
@@ -171,8 +177,6 @@ impl IpoptSolver {
             out.z_u.copy_from_slice(&w.z_upper);
         }
         let code = {
-            let _guard = ffi::NEEDS_GLOBAL_LOCK
-                .then(|| GLOBAL_LOCK.lock().unwrap_or_else(|e| e.into_inner()));
             ctx.start = Instant::now();
             // SAFETY: all arrays sized n or m; ctx outlives the call and is only touched by callbacks.
             unsafe {
