@@ -1,4 +1,5 @@
-//! Finds the system Ipopt, decides its version, and links it dynamically. Downloads nothing.
+//! Finds the system Ipopt and decides its version; the library is opened at run time
+//! (`ipopt_sys::load`), not linked. Downloads nothing.
 //!
 //! Search order for the library directory:
 //! 1. `IPOPT_LIB_DIR` (a directory holding `libipopt.so*` / `libipopt.dylib`);
@@ -32,10 +33,12 @@ fn main() {
         return;
     }
     let dir = find_lib_dir().unwrap_or_else(|| fail_not_found());
-    let (file, link_name) = pick_library(&dir).unwrap_or_else(|| fail_not_found());
+    let (file, name) = pick_library(&dir).unwrap_or_else(|| fail_not_found());
     let version = detect_version(&file);
-    println!("cargo:rustc-link-search=native={}", dir.display());
-    println!("cargo:rustc-link-lib={link_name}");
+    // Not linked: the library is opened at first use (`ipopt_sys::load`), by this path first
+    // and then by `name` through the dynamic linker's search path.
+    println!("cargo:rustc-env=IPOPT_SYS_LIBRARY={}", file.display());
+    println!("cargo:rustc-env=IPOPT_SYS_SONAME={name}");
     println!("cargo:lib_dir={}", dir.display());
     println!("cargo:version={version}");
     println!("cargo:rustc-env=IPOPT_SYS_VERSION={version}");
@@ -43,7 +46,7 @@ fn main() {
         println!("cargo:rustc-cfg=ipopt_3_14");
     }
     println!(
-        "cargo:warning=ipopt-sys: linking {} (Ipopt {version})",
+        "cargo:warning=ipopt-sys: using {} (Ipopt {version}), loaded at run time",
         file.display()
     );
 }
@@ -90,14 +93,15 @@ fn find_lib_dir() -> Option<PathBuf> {
         .find(|d| pick_library(d).is_some())
 }
 
-/// The library file to link and the `rustc-link-lib` value. Prefers the development symlink
-/// `libipopt.so`; with only the runtime package installed, links the versioned file verbatim.
+/// The library file (symlinks resolved) and the name to look it up by at run time. Prefers the
+/// development symlink `libipopt.so`; with only the runtime package installed, the versioned
+/// soname (`libipopt.so.1`, `libipopt.so.3`).
 fn pick_library(dir: &Path) -> Option<(PathBuf, String)> {
     for plain in ["libipopt.so", "libipopt.dylib"] {
         let p = dir.join(plain);
         if p.exists() {
             let real = std::fs::canonicalize(&p).unwrap_or(p);
-            return Some((real, "dylib=ipopt".to_string()));
+            return Some((real, plain.to_string()));
         }
     }
     let mut versioned: Vec<String> = std::fs::read_dir(dir)
@@ -109,7 +113,7 @@ fn pick_library(dir: &Path) -> Option<(PathBuf, String)> {
     versioned.sort();
     let soname = versioned.pop()?;
     let real = std::fs::canonicalize(dir.join(&soname)).unwrap_or(dir.join(&soname));
-    Some((real, format!("dylib:+verbatim={soname}")))
+    Some((real, soname))
 }
 
 fn detect_version(file: &Path) -> String {

@@ -35,4 +35,7 @@ pub enum BackendError {
     /// The log file could not be opened.
     #[error("cannot open solver log file '{0}'")]
     LogFile(String),
+    /// The solver library could not be loaded (it is opened at first use).
+    #[error("{0}")]
+    Unavailable(String),
 }

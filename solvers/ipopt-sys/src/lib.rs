@@ -3,6 +3,9 @@
 //! Hand-written from the documented C API; no headers are needed at build time. Everything
 //! here is `unsafe` and unchecked: the safe layer is `sinew::backends::ipopt`.
 //!
+//! The system library is opened at run time by [`load`] (`dlopen`), not linked: see there why.
+//! With feature `vendored` the statically built Ipopt is linked and `load` only fills the table.
+//!
 //! Version differences handled by `cfg(ipopt_3_14)` (set by `build.rs`):
 //! - the C `Bool` is `int` up to 3.12 and C99 `bool` from 3.13 on;
 //! - `GetIpoptCurrentIterate` / `GetIpoptCurrentViolations` exist only from 3.14.
@@ -133,6 +136,124 @@ pub type Intermediate_CB = unsafe extern "C" fn(
     user_data: UserDataPtr,
 ) -> Bool;
 
+/// Declares Ipopt's C entry points once and generates, from that one list:
+/// - [`Api`], a table of function pointers;
+/// - its loader: `dlopen` of the library found at build time (system builds), or the statically
+///   linked symbols (feature `vendored`);
+/// - a thin `unsafe fn` per entry point that calls through the loaded table.
+macro_rules! ipopt_functions {
+    ($(
+        $(#[doc = $doc:literal])*
+        $(#[cfg($cfg:meta)])?
+        fn $name:ident($($arg:ident: $ty:ty),* $(,)?) -> $ret:ty;
+    )*) => {
+        /// Ipopt's C entry points, resolved once per process (see [`load`]).
+        #[allow(missing_docs)]
+        pub struct Api {
+            $( $(#[cfg($cfg)])? pub $name: unsafe extern "C" fn($($ty),*) -> $ret, )*
+        }
+
+        #[cfg(feature = "vendored")]
+        mod linked {
+            use super::*;
+            extern "C" {
+                $( $(#[cfg($cfg)])? pub fn $name($($arg: $ty),*) -> $ret; )*
+            }
+        }
+
+        #[cfg(feature = "vendored")]
+        fn resolve() -> Result<Api, String> {
+            Ok(Api { $( $(#[cfg($cfg)])? $name: linked::$name, )* })
+        }
+
+        #[cfg(not(feature = "vendored"))]
+        fn resolve() -> Result<Api, String> {
+            let lib = open_library()?;
+            // SAFETY: each symbol is looked up by its C name and given the signature
+            // IpStdCInterface.h declares for it (for the Ipopt version `build.rs` detected).
+            let api = unsafe {
+                Api {
+                    $( $(#[cfg($cfg)])? $name: *lib
+                        .get::<unsafe extern "C" fn($($ty),*) -> $ret>(
+                            concat!(stringify!($name), "\0").as_bytes(),
+                        )
+                        .map_err(|e| format!(
+                            "{LIBRARY} has no symbol {}: {e}",
+                            stringify!($name)
+                        ))?, )*
+                }
+            };
+            // The pointers above live as long as the library: keep it loaded for the process.
+            std::mem::forget(lib);
+            Ok(api)
+        }
+
+        $(
+            $(#[doc = $doc])*
+            ///
+            /// # Safety
+            /// As for the C function. [`load`] must have succeeded first (otherwise this panics).
+            $(#[cfg($cfg)])?
+            #[inline]
+            #[allow(clippy::too_many_arguments)]
+            pub unsafe fn $name($($arg: $ty),*) -> $ret {
+                (api().$name)($($arg),*)
+            }
+        )*
+    };
+}
+
+/// The library file `build.rs` found (system builds): loaded by this path first, then by its
+/// file name through the dynamic linker's search path (`LD_LIBRARY_PATH`, ld.so.cache).
+#[cfg(not(feature = "vendored"))]
+const LIBRARY: &str = env!("IPOPT_SYS_LIBRARY");
+#[cfg(not(feature = "vendored"))]
+const SONAME: &str = env!("IPOPT_SYS_SONAME");
+
+#[cfg(not(feature = "vendored"))]
+fn open_library() -> Result<libloading::Library, String> {
+    open_first(&[LIBRARY, SONAME])
+}
+
+#[cfg(not(feature = "vendored"))]
+fn open_first(names: &[&str]) -> Result<libloading::Library, String> {
+    let mut tried = Vec::new();
+    for &name in names {
+        // SAFETY: loading Ipopt runs its (and its dependencies') initialisers, which have no
+        // preconditions.
+        match unsafe { libloading::Library::new(name) } {
+            Ok(lib) => return Ok(lib),
+            Err(e) => tried.push(format!("{name}: {e}")),
+        }
+    }
+    Err(format!(
+        "could not load the Ipopt library ({}). Install it with `solvers/bootstrap.sh` \
+         (Debian/Ubuntu: apt-get install coinor-libipopt1v5), or put the directory holding \
+         {SONAME} on LD_LIBRARY_PATH",
+        tried.join("; ")
+    ))
+}
+
+static API: std::sync::OnceLock<Result<Api, String>> = std::sync::OnceLock::new();
+
+/// Load Ipopt (once per process; later calls return the first result). Every other function
+/// of this crate needs a successful `load` first.
+///
+/// Ipopt is loaded at first use rather than linked at start-up: the library and the dozen it
+/// pulls in (MUMPS, BLAS/LAPACK, libstdc++, libgfortran, Scotch, ...) cost about 3 ms at every
+/// process start, which is most of the fixed cost of a command that never calls Ipopt (a static
+/// optimisation of a whole trial takes ~35 ms). A machine without Ipopt can also run those.
+pub fn load() -> Result<&'static Api, &'static str> {
+    API.get_or_init(resolve).as_ref().map_err(String::as_str)
+}
+
+fn api() -> &'static Api {
+    match load() {
+        Ok(api) => api,
+        Err(e) => panic!("ipopt-sys used before a successful load(): {e}"),
+    }
+}
+
 /// `ApplicationReturnStatus` values (IpReturnCodes_inc.h).
 pub mod status {
     #![allow(missing_docs)]
@@ -158,9 +279,9 @@ pub mod status {
     pub const INTERNAL_ERROR: i32 = -199;
 }
 
-extern "C" {
+ipopt_functions! {
     /// Create a problem; returns null on invalid sizes.
-    pub fn CreateIpoptProblem(
+    fn CreateIpoptProblem(
         n: Index,
         x_L: *mut Number,
         x_U: *mut Number,
@@ -177,42 +298,26 @@ extern "C" {
         eval_h: Eval_H_CB,
     ) -> IpoptProblem;
     /// Free a problem created by [`CreateIpoptProblem`].
-    pub fn FreeIpoptProblem(ipopt_problem: IpoptProblem);
+    fn FreeIpoptProblem(ipopt_problem: IpoptProblem) -> ();
     /// Set a string option; FALSE if the option or value is invalid.
-    pub fn AddIpoptStrOption(
-        ipopt_problem: IpoptProblem,
-        keyword: *const c_char,
-        val: *const c_char,
-    ) -> Bool;
+    fn AddIpoptStrOption(ipopt_problem: IpoptProblem, keyword: *const c_char, val: *const c_char) -> Bool;
     /// Set a numeric option.
-    pub fn AddIpoptNumOption(
-        ipopt_problem: IpoptProblem,
-        keyword: *const c_char,
-        val: Number,
-    ) -> Bool;
+    fn AddIpoptNumOption(ipopt_problem: IpoptProblem, keyword: *const c_char, val: Number) -> Bool;
     /// Set an integer option.
-    pub fn AddIpoptIntOption(ipopt_problem: IpoptProblem, keyword: *const c_char, val: Int)
-        -> Bool;
+    fn AddIpoptIntOption(ipopt_problem: IpoptProblem, keyword: *const c_char, val: Int) -> Bool;
     /// Write Ipopt's own log to a file at the given print level.
-    pub fn OpenIpoptOutputFile(
-        ipopt_problem: IpoptProblem,
-        file_name: *const c_char,
-        print_level: Int,
-    ) -> Bool;
+    fn OpenIpoptOutputFile(ipopt_problem: IpoptProblem, file_name: *const c_char, print_level: Int) -> Bool;
     /// User scaling of objective, variables and constraints (used with `nlp_scaling_method=user-scaling`).
-    pub fn SetIpoptProblemScaling(
+    fn SetIpoptProblemScaling(
         ipopt_problem: IpoptProblem,
         obj_scaling: Number,
         x_scaling: *mut Number,
         g_scaling: *mut Number,
     ) -> Bool;
     /// Register the per-iteration callback.
-    pub fn SetIntermediateCallback(
-        ipopt_problem: IpoptProblem,
-        intermediate_cb: Intermediate_CB,
-    ) -> Bool;
+    fn SetIntermediateCallback(ipopt_problem: IpoptProblem, intermediate_cb: Intermediate_CB) -> Bool;
     /// Solve. `x` holds the initial guess on entry and the solution on exit.
-    pub fn IpoptSolve(
+    fn IpoptSolve(
         ipopt_problem: IpoptProblem,
         x: *mut Number,
         g: *mut Number,
@@ -222,12 +327,9 @@ extern "C" {
         mult_x_U: *mut Number,
         user_data: UserDataPtr,
     ) -> c_int;
-}
-
-#[cfg(ipopt_3_14)]
-extern "C" {
     /// The current iterate, callable only from inside the intermediate callback (Ipopt ≥ 3.14).
-    pub fn GetIpoptCurrentIterate(
+    #[cfg(ipopt_3_14)]
+    fn GetIpoptCurrentIterate(
         ipopt_problem: IpoptProblem,
         scaled: Bool,
         n: Index,
@@ -239,7 +341,8 @@ extern "C" {
         lambda: *mut Number,
     ) -> Bool;
     /// Violations of the current iterate, callable only from inside the intermediate callback.
-    pub fn GetIpoptCurrentViolations(
+    #[cfg(ipopt_3_14)]
+    fn GetIpoptCurrentViolations(
         ipopt_problem: IpoptProblem,
         scaled: Bool,
         n: Index,
@@ -258,3 +361,21 @@ extern "C" {
 // it (a dependency that is never referenced is dropped, and its link lines with it).
 #[cfg(feature = "vendored")]
 extern crate ipopt_src;
+
+#[cfg(all(test, not(feature = "vendored")))]
+mod tests {
+    #[test]
+    fn a_missing_library_is_an_error_that_names_each_try_and_the_fix() {
+        let e = super::open_first(&["/nonexistent/libipopt.so.1", "libipopt-nonexistent.so.9"])
+            .err()
+            .unwrap();
+        assert!(e.contains("/nonexistent/libipopt.so.1:"), "{e}");
+        assert!(e.contains("libipopt-nonexistent.so.9:"), "{e}");
+        assert!(e.contains("solvers/bootstrap.sh"), "{e}");
+    }
+
+    #[test]
+    fn the_library_found_at_build_time_loads_and_has_every_symbol() {
+        assert!(super::load().is_ok(), "{:?}", super::load().err());
+    }
+}

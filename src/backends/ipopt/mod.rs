@@ -114,6 +114,7 @@ impl IpoptSolver {
         warm: Option<&WarmStart>,
     ) -> Result<NlpSolution, BackendError> {
         self.settings.validate()?;
+        ffi::load().map_err(|e| BackendError::Unavailable(e.to_string()))?;
         let (n, m) = (nlp.num_variables(), nlp.num_constraints());
         let mut ctx = self.context(nlp, observer)?;
         let mut settings = self.settings.clone();
