@@ -97,9 +97,17 @@ impl Inputs {
             }
             None => None,
         };
-        let (model, model_path) = cx.model(spec, setup.as_ref())?;
-        let (coordinates, coordinates_path) = cx.coordinates(spec, setup.as_ref())?;
-        let loads = cx.loads(spec, setup.as_ref())?;
+        // The model and the tables are independent reads: side by side (about half of the
+        // load time of a whole-trial SO). Errors are reported in this order all the same.
+        let (model, tables) = std::thread::scope(|sc| {
+            let model = sc.spawn(|| cx.model(spec, setup.as_ref()));
+            let tables = cx
+                .coordinates(spec, setup.as_ref())
+                .and_then(|c| Ok((c, cx.loads(spec, setup.as_ref())?)));
+            (model.join().expect("model reader panicked"), tables)
+        });
+        let (model, model_path) = model?;
+        let ((coordinates, coordinates_path), loads) = tables?;
         if let Some(l) = &loads {
             cx.check_bodies(&model, l)?;
         }
