@@ -9,6 +9,9 @@ use sinew::spec::Override;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+#[global_allocator]
+static ALLOC: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 #[derive(Parser)]
 #[command(name = "sinew", version = &*Box::leak(version().into_boxed_str()), about = "Trajectory optimisation and predictive simulation of musculoskeletal systems")]
 struct Cli {
