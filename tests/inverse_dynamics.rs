@@ -63,3 +63,26 @@ fn gait10dof18musc_matches_opensim_id() {
     }
     assert!(failures.is_empty(), "RMS ≥ 1 % of peak: {failures:#?}");
 }
+
+/// Frames are independent: splitting them over threads changes nothing, bit for bit.
+#[test]
+fn threads_give_the_same_generalised_forces_bit_for_bit() {
+    use sinew::tools::inverse_dynamics::{inverse_dynamics_of, kinematics};
+    let Some(setup) = common::shared::shared(SETUP) else {
+        return;
+    };
+    let s = IdSetup::read(&setup).unwrap();
+    let model = sinew::model::import::osim::load_osim(&s.model_file).unwrap();
+    let coords = storage::read(&s.coordinates_file).unwrap();
+    let loads = s
+        .external_loads_file
+        .as_ref()
+        .map(|f| sinew::trajectory::external_loads::read(f).unwrap());
+    let kin = kinematics(&model, &coords, &s.settings).unwrap();
+    let one = inverse_dynamics_of(&model, &kin, loads.as_ref(), 1).unwrap();
+    for threads in [2, 3, 7] {
+        let many = inverse_dynamics_of(&model, &kin, loads.as_ref(), threads).unwrap();
+        assert_eq!(many.time, one.time);
+        assert_eq!(many.values, one.values, "{threads} threads");
+    }
+}

@@ -92,33 +92,55 @@ pub fn inverse_dynamics(
     settings: &IdSettings,
 ) -> Result<Trajectory, IdError> {
     let kin = kinematics(model, coords, settings)?;
-    inverse_dynamics_of(model, &kin, loads)
+    inverse_dynamics_of(model, &kin, loads, 1)
 }
 
 /// [`inverse_dynamics`] on kinematics already computed by [`kinematics`] (for callers that
-/// need them too, like static optimisation); the result's time column is `kin.time`.
+/// need them too, like static optimisation); the result's time column is `kin.time`. Frames
+/// are independent: `threads` > 1 splits them into that many contiguous chunks, with the same
+/// result bit for bit.
 pub fn inverse_dynamics_of(
     model: &Model,
     kin: &Kinematics,
     loads: Option<&ExternalLoads>,
+    threads: usize,
 ) -> Result<Trajectory, IdError> {
     let bodies = load_bodies(model, loads)?;
-    let mut d = model.create_data::<f64>();
-    let mut values = Vec::with_capacity(kin.time.len());
-    for (k, &t) in kin.time.iter().enumerate() {
-        d.f_ext.iter_mut().for_each(|f| *f = Vector6::zeros());
-        if let Some(l) = loads {
-            for a in l.at(t) {
-                let f = Vector3::from(a.f);
-                let mut w = wrench_at_point(&f, &Vector3::from(a.point));
-                let mut moment = w.fixed_rows_mut::<3>(0);
-                moment += Vector3::from(a.torque);
-                d.f_ext[bodies[a.force]] += w;
+    let rows = |range: std::ops::Range<usize>| {
+        let mut d = model.create_data::<f64>();
+        let mut values = Vec::with_capacity(range.len());
+        for k in range {
+            d.f_ext.iter_mut().for_each(|f| *f = Vector6::zeros());
+            if let Some(l) = loads {
+                for a in l.at(kin.time[k]) {
+                    let f = Vector3::from(a.f);
+                    let mut w = wrench_at_point(&f, &Vector3::from(a.point));
+                    let mut moment = w.fixed_rows_mut::<3>(0);
+                    moment += Vector3::from(a.torque);
+                    d.f_ext[bodies[a.force]] += w;
+                }
             }
+            model.inverse_dynamics_with_loads(&mut d, &kin.q[k], &kin.v[k], &kin.a[k]);
+            values.push(d.tau.clone());
         }
-        model.inverse_dynamics_with_loads(&mut d, &kin.q[k], &kin.v[k], &kin.a[k]);
-        values.push(d.tau.clone());
-    }
+        values
+    };
+    let n = kin.time.len();
+    let chunk = n.div_ceil(threads.clamp(1, n.max(1))).max(1);
+    let values: Vec<Vec<f64>> = if chunk >= n {
+        rows(0..n)
+    } else {
+        std::thread::scope(|sc| {
+            let handles: Vec<_> = (0..n)
+                .step_by(chunk)
+                .map(|s| sc.spawn(move || rows(s..(s + chunk).min(n))))
+                .collect();
+            handles
+                .into_iter()
+                .flat_map(|h| h.join().expect("inverse dynamics worker panicked"))
+                .collect()
+        })
+    };
     let labels = model
         .skeleton
         .coordinates()

@@ -52,7 +52,10 @@ pub fn run(
     // One set of kinematics (q, q̇, q̈ per frame) for inverse dynamics and the SO frames.
     let kin = kinematics(&inputs.model, &inputs.coordinates, &inputs.settings)
         .map_err(|e| inputs.invalid(format!("kinematics: {e}")))?;
-    let tau = inverse_dynamics_of(&inputs.model, &kin, inputs.loads.as_ref())
+    let threads = setup
+        .as_ref()
+        .map_or_else(so::Setup::default_threads, so::Setup::threads);
+    let tau = inverse_dynamics_of(&inputs.model, &kin, inputs.loads.as_ref(), threads)
         .map_err(|e| inputs.invalid(format!("inverse dynamics: {e}")))?;
     let id_s = t1.elapsed().as_secs_f64();
     std::fs::create_dir_all(out_dir).map_err(|e| Error::io(out_dir, e))?;

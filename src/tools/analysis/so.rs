@@ -91,11 +91,17 @@ impl Setup {
         )
     }
 
-    fn threads(&self) -> usize {
+    /// Threads of the frame, SO and inverse-dynamics loops (0 in the file: one per core).
+    pub(super) fn threads(&self) -> usize {
         match self.spec.threads {
-            0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+            0 => Self::default_threads(),
             n => n,
         }
+    }
+
+    /// One thread per available core.
+    pub(super) fn default_threads() -> usize {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
     }
 
     /// Build the frames, solve every exponent, write the tables and fill `summary`.
