@@ -81,7 +81,11 @@ fn solve(
         "final_time": nlp.times_of(&sol.x).1,
         "variables": nv, "constraints": nc,
         "threads": CollocationSettings::default().threads,
-        "versions": { "sinew": env!("CARGO_PKG_VERSION"), "ipopt": sinew::backends::ipopt::ipopt_version() },
+        "versions": {
+            "sinew": env!("CARGO_PKG_VERSION"),
+            "ipopt": sinew::backends::ipopt::ipopt_version(),
+            "blas": sinew::backends::ipopt::loaded_blas(),
+        },
     });
     println!("{line}");
     traj

@@ -2,7 +2,13 @@
 # sinew bootstrap: installs the system packages sinew needs on Debian/Ubuntu, once.
 #
 #   - a C toolchain's linker (gcc, libc6-dev), which rustc needs to link anything;
-#   - the Ipopt runtime library (coinor-libipopt1v5: libipopt.so.1 with MUMPS, BLAS, LAPACK).
+#   - the Ipopt runtime library (coinor-libipopt1v5: libipopt.so.1 with MUMPS, BLAS, LAPACK);
+#   - an optimised BLAS/LAPACK (libopenblas0-serial). Ipopt's MUMPS factorisation spends its
+#     time in dense BLAS kernels; Debian's reference BLAS made each Ipopt iteration of the
+#     2D-gait tracking problem about twice as slow (results/gait2d/README.md). Installing it
+#     makes OpenBLAS the system's libblas.so.3/liblapack.so.3 (Debian alternatives; undo with
+#     `update-alternatives --config libblas.so.3-x86_64-linux-gnu`). The serial build, because
+#     sinew already runs its own evaluation threads beside Ipopt.
 #
 # Does nothing when everything is present. As root it runs apt-get; otherwise it uses
 # passwordless sudo if available, or prints the exact command to run and stops (exit 1).
@@ -22,6 +28,15 @@ have_ipopt() {
     return 1
 }
 have_ipopt || need="$need coinor-libipopt1v5"
+
+have_openblas() {
+    [ -n "${IPOPT_LIB_DIR:-}" ] && return 0
+    for f in /usr/lib/*-linux-gnu/openblas*/libblas.so.3 /usr/lib/*-linux-gnu/libopenblas*.so*; do
+        [ -e "$f" ] && return 0
+    done
+    return 1
+}
+have_openblas || need="$need libopenblas0-serial"
 
 [ -z "$need" ] && exit 0
 

@@ -79,6 +79,18 @@ fn rosenbrock_unconstrained() {
 }
 
 #[test]
+#[cfg(target_os = "linux")]
+fn the_blas_under_ipopt_is_named() {
+    let mut nlp = Rosenbrock {
+        n: 2,
+        panic_in_gradient: false,
+    };
+    solver(Hessian::Exact).solve(&mut nlp, &mut Silent).unwrap();
+    let blas = sinew::backends::ipopt::loaded_blas().expect("Ipopt's BLAS is mapped");
+    assert!(blas.starts_with('/') && blas.contains("blas"), "{blas}");
+}
+
+#[test]
 fn infeasible_problem_is_a_status() {
     let sol = solver(Hessian::Exact)
         .solve(&mut Infeasible, &mut Silent)

@@ -216,8 +216,11 @@ pub(crate) fn write_file(path: &Path, bytes: &[u8]) -> Result<(), Error> {
 
 pub(crate) fn versions() -> serde_json::Value {
     #[cfg(feature = "ipopt")]
-    let ipopt = crate::backends::ipopt::ipopt_version();
+    let (ipopt, blas) = (
+        crate::backends::ipopt::ipopt_version(),
+        crate::backends::ipopt::loaded_blas(),
+    );
     #[cfg(not(feature = "ipopt"))]
-    let ipopt = "none";
-    serde_json::json!({ "sinew": env!("CARGO_PKG_VERSION"), "ipopt": ipopt })
+    let (ipopt, blas) = ("none", None::<String>);
+    serde_json::json!({ "sinew": env!("CARGO_PKG_VERSION"), "ipopt": ipopt, "blas": blas })
 }

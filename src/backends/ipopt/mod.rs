@@ -39,6 +39,20 @@ pub fn ipopt_version() -> &'static str {
     ffi::IPOPT_VERSION
 }
 
+/// The BLAS library this process has mapped (Ipopt's MUMPS spends its factorisation time in
+/// it, so it belongs beside every timing): the resolved path from `/proc/self/maps`, or
+/// `None` before Ipopt is loaded and on systems without procfs.
+pub fn loaded_blas() -> Option<String> {
+    let maps = std::fs::read_to_string("/proc/self/maps").ok()?;
+    maps.lines()
+        .filter_map(|l| l.split_whitespace().nth(5))
+        .find(|p| {
+            let file = p.rsplit('/').next().unwrap_or(p);
+            file.starts_with("libblas") || file.starts_with("libopenblas")
+        })
+        .map(str::to_string)
+}
+
 static GLOBAL_LOCK: Mutex<()> = Mutex::new(());
 
 /// Ipopt with typed settings and an optional stop flag.
