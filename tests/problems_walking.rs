@@ -135,3 +135,69 @@ fn walking_file_errors_name_the_item() {
     }
     std::fs::remove_dir_all(Path::new(&dir)).ok();
 }
+
+/// `kind = "acceleration"` reports `w ∫ Σ_i q̈_i² dt`: recomputed here from the acceleration
+/// columns of solution.sto (nodes and midpoints, uniform mesh) by Simpson's rule, which is the
+/// Hermite–Simpson quadrature of the integrand.
+#[test]
+fn acceleration_goal_is_the_simpson_integral_of_the_squared_accelerations() {
+    let dir = std::env::temp_dir().join(format!("sinew-walking-accel-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let src = std::fs::read_to_string(root().join("problems/gait2d/predict.toml")).unwrap();
+    let model = root().join("problems/gait2d/gait2d.model.toml");
+    let src = src.replace(
+        "file = \"gait2d.model.toml\"",
+        &format!("file = {:?}", model.display().to_string()),
+    ) + "\n[[goal]]\nkind = \"acceleration\"\nweight = 2e-4\n";
+    let f = dir.join("accel.toml");
+    std::fs::write(&f, src).unwrap();
+    let out = dir.join("run");
+    let o = sinew(&[
+        "solve",
+        f.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "problem.intervals=4",
+        "--set",
+        "solver.ipopt.max_iter=3",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(matches!(o.status.code(), Some(0 | 3)), "{err}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let reported = summary["goals"]["acceleration"]
+        .as_f64()
+        .expect("acceleration term");
+
+    let text = std::fs::read_to_string(out.join("solution.sto")).unwrap();
+    let body = text.split("endheader").nth(1).unwrap();
+    let mut lines = body.lines().filter(|l| !l.trim().is_empty());
+    let header: Vec<&str> = lines.next().unwrap().split('\t').collect();
+    let cols: Vec<usize> = (0..header.len())
+        .filter(|&j| header[j].ends_with("/accel"))
+        .collect();
+    assert_eq!(
+        cols.len(),
+        10,
+        "one acceleration per coordinate: {header:?}"
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split('\t').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 9, "4 intervals: nodes and midpoints");
+    let sq = |r: &Vec<f64>| cols.iter().map(|&j| r[j] * r[j]).sum::<f64>();
+    let integral: f64 = (0..4)
+        .map(|k| {
+            let (a, m, b) = (&rows[2 * k], &rows[2 * k + 1], &rows[2 * k + 2]);
+            (b[0] - a[0]) / 6.0 * (sq(a) + 4.0 * sq(m) + sq(b))
+        })
+        .sum();
+    let expected = 2e-4 * integral;
+    assert!(expected > 0.0);
+    assert!(
+        ((reported - expected) / expected).abs() < 1e-9,
+        "reported {reported} vs Simpson {expected}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -31,6 +31,9 @@
 //! weight = 10
 //! exponent = 3
 //! divide_by_displacement = true       # by the forward displacement
+//! [[goal]]
+//! kind = "acceleration"               # Σ q̈² over every coordinate (rad/s², m/s²)
+//! weight = 1e-4
 //! [[goal]]                            # track only:
 //! kind = "state-tracking"             # coordinate values and speeds of the filtered reference
 //! reference = "coordinates.sto"
@@ -202,6 +205,13 @@ pub enum GoalSpec {
         #[serde(default)]
         divide_by_displacement: bool,
     },
+    /// `w ∫ Σ_i q̈_i² dt` over every coordinate's acceleration (the implicit-dynamics
+    /// acceleration controls; SI units, rad/s² and m/s²), the joint-acceleration term of
+    /// Falisse et al. (2019, J R Soc Interface 16:20190402) that keeps predicted motions smooth.
+    Acceleration {
+        /// Weight.
+        weight: f64,
+    },
     /// Coordinate values and speeds of a reference table.
     StateTracking {
         /// Weight.
@@ -272,6 +282,9 @@ impl WalkingFile {
                     if !(*weight >= 0.0) {
                         return bad("weight must be ≥ 0");
                     }
+                }
+                GoalSpec::Acceleration { weight } if !(*weight >= 0.0) => {
+                    return bad("weight must be ≥ 0");
                 }
                 GoalSpec::StateTracking { .. } | GoalSpec::ContactTracking { .. }
                     if self.study.kind == WalkingKind::Predict =>

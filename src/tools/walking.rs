@@ -215,6 +215,23 @@ pub fn effort_goal(dynamics: &MuscleDriven, weight: f64, exponent: Exponent) -> 
     }
 }
 
+/// `w ∫ Σ_i q̈_i² dt` over the acceleration controls of the implicit multibody dynamics.
+pub fn acceleration_goal(dynamics: &MuscleDriven, weight: f64) -> Goal {
+    Goal {
+        name: "acceleration".into(),
+        weight,
+        kind: GoalKind::Effort {
+            exponent: Exponent::Two,
+            controls: dynamics
+                .acceleration_controls()
+                .into_iter()
+                .map(|n| (n, 1.0))
+                .collect(),
+            divide_by_displacement: None,
+        },
+    }
+}
+
 /// Sagittal GRF tracking: `(fx, fy)` of each foot group against the reference columns
 /// `ground_force_<side>_vx|vy`, every term scaled by `scale`.
 pub fn grf_goal(weight: f64, reference: Trajectory, scale: f64) -> Goal {

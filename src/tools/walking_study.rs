@@ -189,6 +189,7 @@ fn phase(
                     e
                 }
             }
+            GoalSpec::Acceleration { weight } => walking::acceleration_goal(&dynamics, *weight),
             GoalSpec::StateTracking {
                 weight,
                 reference,

@@ -183,6 +183,15 @@ impl MuscleDriven {
         (0..n).map(|i| self.control_name(i)).collect()
     }
 
+    /// Names of the coordinate-acceleration controls (implicit multibody dynamics), in
+    /// coordinate order.
+    pub fn acceleration_controls(&self) -> Vec<String> {
+        let n = self.model.nm() + self.model.actuators.len();
+        (0..self.model.nq())
+            .map(|i| self.control_name(n + i))
+            .collect()
+    }
+
     /// Default bounds of every variable, Moco-style: coordinates within their model range,
     /// speeds ±50, activations and excitations within the muscle's excitation bounds, actuator
     /// controls within their control bounds, accelerations ±1000, f̃T ∈ [0, 5], its derivative ±100.
