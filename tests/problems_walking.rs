@@ -70,9 +70,10 @@ fn moco_example_files_run() {
     run_coarse("problems/moco2d/predict.toml", &[], &[]);
 }
 
-#[test]
-fn walking_file_errors_name_the_item() {
-    let dir = std::env::temp_dir().join(format!("sinew-walking-bad-{}", std::process::id()));
+/// A scratch directory `sinew-walking-<tag>-<pid>` and the text of the main job's problem
+/// file with its model path made absolute, so that a copy can live in that directory.
+fn native_predict_source(tag: &str) -> (std::path::PathBuf, String) {
+    let dir = std::env::temp_dir().join(format!("sinew-walking-{tag}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let src = std::fs::read_to_string(root().join("problems/gait2d/predict.toml")).unwrap();
     let model = root().join("problems/gait2d/gait2d.model.toml");
@@ -80,6 +81,12 @@ fn walking_file_errors_name_the_item() {
         "file = \"gait2d.model.toml\"",
         &format!("file = {:?}", model.display().to_string()),
     );
+    (dir, src)
+}
+
+#[test]
+fn walking_file_errors_name_the_item() {
+    let (dir, src) = native_predict_source("bad");
     // The inserted `[[model.edit]]` header takes the line of `[walking]`; the error points
     // at its `kind` line, one below.
     let kind_line = src.lines().position(|l| l == "[walking]").unwrap() + 2;
@@ -141,14 +148,8 @@ fn walking_file_errors_name_the_item() {
 /// Hermite–Simpson quadrature of the integrand.
 #[test]
 fn acceleration_goal_is_the_simpson_integral_of_the_squared_accelerations() {
-    let dir = std::env::temp_dir().join(format!("sinew-walking-accel-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let src = std::fs::read_to_string(root().join("problems/gait2d/predict.toml")).unwrap();
-    let model = root().join("problems/gait2d/gait2d.model.toml");
-    let src = src.replace(
-        "file = \"gait2d.model.toml\"",
-        &format!("file = {:?}", model.display().to_string()),
-    ) + "\n[[goal]]\nkind = \"acceleration\"\nweight = 2e-4\n";
+    let (dir, src) = native_predict_source("accel");
+    let src = src + "\n[[goal]]\nkind = \"acceleration\"\nweight = 2e-4\n";
     let f = dir.join("accel.toml");
     std::fs::write(&f, src).unwrap();
     let out = dir.join("run");
@@ -170,27 +171,23 @@ fn acceleration_goal_is_the_simpson_integral_of_the_squared_accelerations() {
         .as_f64()
         .expect("acceleration term");
 
-    let text = std::fs::read_to_string(out.join("solution.sto")).unwrap();
-    let body = text.split("endheader").nth(1).unwrap();
-    let mut lines = body.lines().filter(|l| !l.trim().is_empty());
-    let header: Vec<&str> = lines.next().unwrap().split('\t').collect();
-    let cols: Vec<usize> = (0..header.len())
-        .filter(|&j| header[j].ends_with("/accel"))
+    let sol = sinew::trajectory::storage::read(&out.join("solution.sto")).unwrap();
+    let cols: Vec<usize> = (0..sol.labels.len())
+        .filter(|&j| sol.labels[j].ends_with("/accel"))
         .collect();
     assert_eq!(
         cols.len(),
         10,
-        "one acceleration per coordinate: {header:?}"
+        "one acceleration per coordinate: {:?}",
+        sol.labels
     );
-    let rows: Vec<Vec<f64>> = lines
-        .map(|l| l.split('\t').map(|v| v.parse().unwrap()).collect())
-        .collect();
-    assert_eq!(rows.len(), 9, "4 intervals: nodes and midpoints");
+    assert_eq!(sol.time.len(), 9, "4 intervals: nodes and midpoints");
     let sq = |r: &Vec<f64>| cols.iter().map(|&j| r[j] * r[j]).sum::<f64>();
     let integral: f64 = (0..4)
         .map(|k| {
-            let (a, m, b) = (&rows[2 * k], &rows[2 * k + 1], &rows[2 * k + 2]);
-            (b[0] - a[0]) / 6.0 * (sq(a) + 4.0 * sq(m) + sq(b))
+            let v = &sol.values;
+            let (a, m, b) = (&v[2 * k], &v[2 * k + 1], &v[2 * k + 2]);
+            (sol.time[2 * k + 2] - sol.time[2 * k]) / 6.0 * (sq(a) + 4.0 * sq(m) + sq(b))
         })
         .sum();
     let expected = 2e-4 * integral;
