@@ -318,18 +318,29 @@ fn explain(message: &str, text: &str, line: usize) -> String {
     if !message.starts_with("unknown field `") {
         return message.to_string();
     }
-    let table = text
-        .lines()
-        .take(line)
-        .filter_map(|l| {
-            l.trim()
-                .strip_prefix('[')
-                .map(|h| h.trim_end_matches(']').trim_end_matches(']'))
-        })
-        .last()
-        .map_or("the top level".to_string(), |h| {
-            format!("[{}]", h.trim_start_matches('['))
-        });
+    let header = |l: &str| {
+        l.trim()
+            .strip_prefix('[')
+            .map(|h| {
+                h.trim_end_matches(']')
+                    .trim_end_matches(']')
+                    .trim_start_matches('[')
+            })
+            .map(str::to_string)
+    };
+    let key = message["unknown field `".len()..]
+        .split('`')
+        .next()
+        .unwrap_or("");
+    let table = match text.lines().nth(line.saturating_sub(1)).and_then(header) {
+        // The unknown key is this header's table (`[output]`, `[solver.ipoptt]`): it lives
+        // in the header's parent.
+        Some(h) if h.rsplit('.').next() == Some(key) => {
+            h.rsplit_once('.').map(|(parent, _)| parent.to_string())
+        }
+        _ => text.lines().take(line).filter_map(header).last(),
+    }
+    .map_or("the top level".to_string(), |h| format!("[{h}]"));
     diagnostics::unknown_key(message, &table).unwrap_or_else(|| message.to_string())
 }
 
@@ -422,6 +433,24 @@ mod tests {
             e.contains("unknown key 'colour' in [model]") && e.contains("expected one of"),
             "{e}"
         );
+        // An unknown table is a key of the table above its header.
+        let e = parse(
+            &format!("{GOOD}[outptu]\nplots = false\n"),
+            Path::new("p.toml"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.starts_with("p.toml:17:") && e.contains("unknown key 'outptu' in the top level"),
+            "{e}"
+        );
+        let e = parse(
+            &format!("{GOOD}[solver.ipoptt]\ntol = 1e-6\n"),
+            Path::new("p.toml"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("unknown key 'ipoptt' in [solver]"), "{e}");
     }
 
     #[test]
