@@ -212,9 +212,10 @@ fn standing_contact_carries_body_weight_at_small_penetration() {
 
 /// Peak isometric joint torque Σ F0 f_L cos α r over the joint angle (activation 1, others 0)
 /// is of the published order: knee extension 150–350 N·m, plantarflexion 80–300 N·m,
-/// dorsiflexion 20–80 N·m, hip extension 100–400 N·m, hip flexion 40–250 N·m (below the ~100 N·m typical of young men:
-/// Delp 1990's iliopsoas F0 of 800 N is weak; see MODEL.md) (Anderson,
-/// Madigan & Nussbaum 2007, J Biomech 40:3105, young men; order of magnitude only).
+/// dorsiflexion 20–80 N·m, hip extension 100–400 N·m, hip flexion 80–250 N·m (~100 N·m and more
+/// in young men; Delp 1990's iliopsoas F0 of 800 N gave ~50 N·m, so the model takes OpenSim's
+/// 2342 N, see MODEL.md) (Anderson, Madigan & Nussbaum 2007, J Biomech 40:3105, young men;
+/// order of magnitude only).
 #[test]
 fn isometric_torque_capacities_are_plausible() {
     let m = model();
@@ -254,7 +255,7 @@ fn isometric_torque_capacities_are_plausible() {
             &["iliopsoas_r", "rect_fem_r"],
             [-20.0, 90.0],
             1.0,
-            [40.0, 250.0],
+            [80.0, 250.0],
         ),
     ];
     let mut d = m.create_data::<f64>();

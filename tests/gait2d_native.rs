@@ -12,7 +12,7 @@
 //!   the air;
 //! * joint ranges within normal walking (Winter 2009, *Biomechanics and Motor Control of Human
 //!   Movement*, Fig. 4.3, with the OpenSim 2D-gait sign conventions): peak knee flexion of the
-//!   swinging leg 40–75° (the problem bounds it at 50°), hip flexion excursion 25–55°, pelvis
+//!   swinging leg 45–75° (the problem bounds it at 50°), hip flexion excursion 25–55°, pelvis
 //!   forward speed equal to the 1.2 m/s constraint.
 #![cfg(feature = "ipopt")]
 
@@ -98,7 +98,7 @@ fn native_gait_prediction_converges_and_walks() {
     let (_, kl) = column(&sol, "knee_angle_l/value");
     let swing_knee = -range(&kr).0.min(range(&kl).0) * deg;
     assert!(
-        (40.0..=75.0).contains(&swing_knee),
+        (45.0..=75.0).contains(&swing_knee),
         "peak knee flexion {swing_knee:.1}°"
     );
     let (_, hr) = column(&sol, "hip_flexion_r/value");
