@@ -2,7 +2,8 @@
 //! (Hermite–Simpson, tolerances 1e-4 as the Moco peer), then prediction from that solution.
 //! Prints one JSON object per problem on stdout and writes the solutions and GRF tables.
 //!
-//! `cargo bench --bench gait2d -- [--intervals N] [--out DIR] [--problem tracking|both]`
+//! `cargo bench --bench gait2d -- [--intervals N] [--out DIR] [--problem tracking|both]
+//! [--ipopt NAME=VALUE ...]`
 //! (default 50 intervals, `results/gait2d/sinew`). Needs `../shared`. The Moco side:
 //! `benches/peers/moco_gait2d.py`. `-- --scaling` instead times one full derivative
 //! evaluation (f, ∇f, g, Jacobian, Hessian) of the tracking NLP at 25, 50, 100, 200 intervals
@@ -41,6 +42,17 @@ fn ipopt(log: PathBuf) -> IpoptSettings {
     };
     s.options
         .insert("compl_inf_tol".into(), OptionValue::Num(1e-4));
+    // `--ipopt NAME=VALUE` (repeatable): an extra raw Ipopt option, for A/B runs.
+    let a: Vec<String> = std::env::args().collect();
+    for w in a.windows(2).filter(|w| w[0] == "--ipopt") {
+        let (k, v) = w[1].split_once('=').expect("--ipopt NAME=VALUE");
+        let v = match (v.parse::<i64>(), v.parse::<f64>()) {
+            (Ok(i), _) => OptionValue::Int(i),
+            (_, Ok(x)) => OptionValue::Num(x),
+            _ => OptionValue::Str(v.to_string()),
+        };
+        s.options.insert(k.to_string(), v);
+    }
     s
 }
 
