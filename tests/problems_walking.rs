@@ -47,6 +47,12 @@ fn run_coarse(file: &str, extra: &[&str], also: &[&str]) {
     }
     let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
     assert!(summary.contains("\"effort\""), "{summary}");
+    let plots = !extra.contains(&"output.plots=false");
+    assert_eq!(
+        out.join("plots/stick_figure.png").is_file(),
+        plots,
+        "{file}: plots expected: {plots}\n{err}"
+    );
     std::fs::remove_dir_all(out).ok();
 }
 
@@ -55,6 +61,11 @@ fn native_gait_prediction_file_runs() {
     let o = sinew(&["check", "problems/gait2d/predict.toml"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     run_coarse("problems/gait2d/predict.toml", &[], &[]);
+    run_coarse(
+        "problems/gait2d/predict.toml",
+        &["--set", "output.plots=false"],
+        &[],
+    );
     // [[model.edit]]: the edited model is written next to the solution.
     run_coarse("problems/gait2d/predict_edited.toml", &[], &["model.toml"]);
 }

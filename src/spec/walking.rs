@@ -46,6 +46,8 @@
 //!                                     # tracking reference (track) or the bounds (predict)
 //! [solver.ipopt]
 //! tol = 1e-4
+//! [output]
+//! plots = false                       # skip the figures (default true), e.g. in sweeps
 //! ```
 
 use super::SolverSpec;
@@ -81,6 +83,23 @@ pub struct WalkingFile {
     /// `[solver]`.
     #[serde(default)]
     pub solver: SolverSpec,
+    /// `[output]`.
+    #[serde(default)]
+    pub output: WalkingOutput,
+}
+
+/// `[output]` of a walking file.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct WalkingOutput {
+    /// Draw the figures into `<run>/plots` (the command line reads this).
+    pub plots: bool,
+}
+
+impl Default for WalkingOutput {
+    fn default() -> Self {
+        Self { plots: true }
+    }
 }
 
 /// `[study]` of a walking file.
