@@ -10,6 +10,12 @@
 //!   at some instant) and a swing (< 1 % of m g — clear of the ground — at some instant), and
 //!   there is single support: an instant where one foot carries ≥ 0.8 m g while the other is in
 //!   the air;
+//! * the vertical GRF of a foot over its stance has the double hump of walking: a
+//!   weight-acceptance peak in the first 30 % of stance (1.0–1.6 BW, heel transient included),
+//!   a mid-stance valley (0.4–0.9 BW, at least 0.15 BW below both peaks) and a push-off peak in
+//!   the second half (0.95–1.4 BW); stance 55–70 % of the cycle (normal walking: first peak
+//!   ≈ 1.1–1.3 BW, valley ≈ 0.6–0.8 BW, second peak ≈ 1.0–1.2 BW, stance ≈ 60 %; Winter 2009,
+//!   Perry & Burnfield 2010);
 //! * joint ranges within normal walking (Winter 2009, *Biomechanics and Motor Control of Human
 //!   Movement*, Fig. 4.3, with the OpenSim 2D-gait sign conventions): peak knee flexion of the
 //!   swinging leg 45–75° (the problem bounds it at 50°), hip flexion excursion 25–55°, pelvis
@@ -85,6 +91,44 @@ fn native_gait_prediction_converges_and_walks() {
     assert!(
         lo < 0.01 * weight,
         "no swing clear of the ground: min {lo:.1} N"
+    );
+    // One foot over the cycle from its heel strike (the left's first sample repeats the
+    // right's last): stance = the samples above 2 % BW.
+    let foot: Vec<f64> = fr.iter().chain(&fl[1..]).map(|f| f / weight).collect();
+    let n = foot.len();
+    let strike = (0..n)
+        .find(|&k| foot[k] > 0.02 && foot[(k + n - 1) % n] <= 0.02)
+        .expect("a heel strike");
+    let stance: Vec<f64> = (0..n)
+        .map(|k| foot[(strike + k) % n])
+        .take_while(|&f| f > 0.02)
+        .collect();
+    let len = stance.len();
+    let share = len as f64 / n as f64;
+    assert!(
+        (0.55..=0.70).contains(&share),
+        "stance {share:.2} of the cycle"
+    );
+    let argmax =
+        |r: std::ops::Range<usize>| r.max_by(|&a, &b| stance[a].total_cmp(&stance[b])).unwrap();
+    let i1 = argmax(0..len * 3 / 10 + 1);
+    let i2 = argmax(len / 2..len);
+    let valley = stance[i1..=i2]
+        .iter()
+        .cloned()
+        .fold(f64::INFINITY, f64::min);
+    let (p1, p2) = (stance[i1], stance[i2]);
+    eprintln!(
+        "vGRF: first peak {p1:.2} BW, valley {valley:.2}, second peak {p2:.2}, stance {share:.2}"
+    );
+    assert!((1.0..=1.6).contains(&p1), "first peak {p1:.2} BW");
+    assert!(
+        (0.95..=1.4).contains(&p2),
+        "second (push-off) peak {p2:.2} BW"
+    );
+    assert!(
+        (0.4..=0.9).contains(&valley) && valley < p1.min(p2) - 0.15,
+        "no mid-stance valley: {p1:.2} / {valley:.2} / {p2:.2} BW"
     );
     let single = fr
         .iter()
