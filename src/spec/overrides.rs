@@ -340,9 +340,9 @@ mod tests {
 
     #[test]
     fn a_bad_override_of_a_walking_file_is_blamed_by_the_walking_parser() {
-        // The native main job has no [output] table: the error must come from the walking
-        // schema (naming the key), not from the generic problem parser ("unknown variant
-        // `predict`" before).
+        // A misspelt key of the walking schema: the error must come from the walking parser
+        // (naming the key), not from the generic problem parser ("unknown variant `predict`"
+        // before).
         let text = std::fs::read_to_string(concat!(
             env!("CARGO_MANIFEST_DIR"),
             "/problems/gait2d/predict.toml"
@@ -351,12 +351,12 @@ mod tests {
         let e = parse_with_by(
             &text,
             Path::new("predict.toml"),
-            &[o("output.plots=false")],
+            &[o("output.plotz=false")],
             super::super::parse_walking,
         )
         .unwrap_err()
         .to_string();
-        assert!(e.contains("'output'"), "{e}");
+        assert!(e.contains("'plotz'"), "{e}");
         assert!(!e.contains("unknown variant"), "{e}");
     }
 
