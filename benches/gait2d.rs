@@ -145,7 +145,8 @@ fn main() {
     solve("prediction", &mut pred, &out, n);
 }
 
-/// One evaluation of every NLP callback at the guess, per mesh size; fitted exponent.
+/// One evaluation of every NLP callback at the guess (best of three), per mesh size; fitted
+/// exponent.
 fn scaling(dir: &Path) {
     let generic = std::env::args().any(|a| a == "--generic-hessian");
     let model = Arc::new(load_osim(dir.join("2D_gait.osim")).expect("model"));
@@ -176,18 +177,24 @@ fn scaling(dir: &Path) {
         let mut jv = vec![0.0; nlp.jacobian_structure().nnz()];
         let mut hv = vec![0.0; nlp.hessian_structure().nnz()];
         let lam = vec![0.1; nc];
-        let t = std::time::Instant::now();
-        nlp.objective(&x).expect("f");
-        nlp.gradient(&x, &mut grad).expect("grad");
-        nlp.constraints(&x, &mut g).expect("g");
-        nlp.jacobian_values(&x, &mut jv).expect("J");
-        let t_first = t.elapsed().as_secs_f64();
-        nlp.hessian_values(&x, 1.0, &lam, &mut hv).expect("H");
-        let total = t.elapsed().as_secs_f64();
+        // Best of three, so one slow run on a noisy machine does not set the figure.
+        let (mut t_first, mut t_hess) = (f64::INFINITY, f64::INFINITY);
+        for _ in 0..3 {
+            let t = std::time::Instant::now();
+            nlp.objective(&x).expect("f");
+            nlp.gradient(&x, &mut grad).expect("grad");
+            nlp.constraints(&x, &mut g).expect("g");
+            nlp.jacobian_values(&x, &mut jv).expect("J");
+            t_first = t_first.min(t.elapsed().as_secs_f64());
+            let t = std::time::Instant::now();
+            nlp.hessian_values(&x, 1.0, &lam, &mut hv).expect("H");
+            t_hess = t_hess.min(t.elapsed().as_secs_f64());
+        }
+        let total = t_first + t_hess;
         println!(
             "{}",
             serde_json::json!({"intervals": n, "variables": nv, "first_order_s": t_first,
-                "hessian_s": total - t_first, "evaluation_s": total,
+                "hessian_s": t_hess, "evaluation_s": total,
                 "hessian": if generic { "generic" } else { "structured" }})
         );
         pts.push(((n as f64).ln(), total.ln()));
