@@ -5,7 +5,7 @@
 //! reruns OpenSim 4.6 on the setup and reproduces it to 1e-4 N·m (see results/id/README.md).
 //! Criterion (issue 9): RMS difference per coordinate < 1 % of that coordinate's peak |τ|.
 //!
-//! `cargo test --release --test inverse_dynamics -- --nocapture` prints the table.
+//! `cargo test --test inverse_dynamics -- --nocapture` prints the table.
 
 mod common;
 

@@ -11,7 +11,7 @@
 //! exactly uniform table); q̇, q̈ by 5-point central differences (sinew's ID procedure; OpenSim
 //! differentiates interpolating quintic splines). τ from inverse dynamics with the loads.
 //!
-//! `cargo test --release --test static_opt_trial -- --nocapture` prints the table;
+//! `cargo test --test static_opt_trial -- --nocapture` prints the table;
 //! with `SINEW_SO_RESULTS=<dir>` it also writes the α comparison report there.
 #![cfg(feature = "osim")]
 
