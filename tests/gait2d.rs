@@ -6,6 +6,7 @@ mod common;
 use common::shared::shared;
 use sinew::dynamics::musculoskeletal::MuscleDriven;
 use sinew::model::import::osim::load_osim;
+use sinew::model::muscle::TendonModel;
 use sinew::model::Model;
 use sinew::nlp::check::check_derivatives;
 use sinew::nlp::Nlp;
@@ -85,7 +86,14 @@ fn tracking_with(
     intervals: usize,
     structured_hessian: bool,
 ) -> Option<Collocation<MuscleDriven, sinew::ocp::NoTerms>> {
-    let m = model()?;
+    tracking_of(model()?, intervals, structured_hessian)
+}
+
+fn tracking_of(
+    m: Arc<Model>,
+    intervals: usize,
+    structured_hessian: bool,
+) -> Option<Collocation<MuscleDriven, sinew::ocp::NoTerms>> {
     let dir = shared("opensim/example2DWalking")?;
     let dynamics = walking::dynamics(m, &Feet::gait2d()).unwrap();
     let inputs = walking::TrackingInputs {
@@ -129,12 +137,38 @@ fn tracking_problem_derivatives_match_finite_differences() {
 /// entry, at a perturbed guess with random multipliers.
 #[test]
 fn structured_hessian_equals_whole_point_hyper_duals() {
-    let Some(mut a) = tracking_with(3, true) else {
+    let (Some(a), Some(b)) = (tracking_with(3, true), tracking_with(3, false)) else {
         return;
     };
-    let Some(mut b) = tracking_with(3, false) else {
-        return;
-    };
+    assert_same_hessians(a, b);
+}
+
+/// The same with compliant tendons (both state choices) on two thirds of the muscles, which
+/// adds the tendon states and the equilibrium rows to the muscle parts.
+#[test]
+fn structured_hessian_equals_whole_point_hyper_duals_compliant() {
+    let Some(m) = model() else { return };
+    let mut m = (*m).clone();
+    for (i, mus) in m.muscles.muscles.iter_mut().enumerate() {
+        mus.params.tendon = [
+            TendonModel::CompliantTendonForce,
+            TendonModel::CompliantFiberLength,
+            TendonModel::Rigid,
+        ][i % 3];
+    }
+    let m = Arc::new(m);
+    let a = tracking_of(m.clone(), 3, true).unwrap();
+    let b = tracking_of(m, 3, false).unwrap();
+    assert!(a.dynamics().nx() > 38, "compliant tendons add states");
+    assert_same_hessians(a, b);
+}
+
+/// Every entry of the structured Hessian `a` equals the whole-point one `b` to 1e-9 relative,
+/// at a perturbed guess with random multipliers.
+fn assert_same_hessians(
+    mut a: Collocation<MuscleDriven, sinew::ocp::NoTerms>,
+    mut b: Collocation<MuscleDriven, sinew::ocp::NoTerms>,
+) {
     let mut x = vec![0.0; a.num_variables()];
     a.initial_guess(&mut x);
     let mut seed = 11;
@@ -161,7 +195,7 @@ fn structured_hessian_equals_whole_point_hyper_duals() {
     assert!(worst < 1e-9, "entry {at}: {} vs {}", ha[at], hb[at]);
 }
 
-/// Probe: `SINEW_GAIT_N=50 cargo test --release --test gait2d probe -- --ignored --nocapture`.
+/// Probe: `SINEW_GAIT_N=50 cargo test --test gait2d probe -- --ignored --nocapture`.
 #[test]
 #[ignore]
 fn probe_tracking_solve() {

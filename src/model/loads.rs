@@ -59,6 +59,36 @@ impl Model {
         set.into_iter().collect()
     }
 
+    /// The bodies whose kinematics the point paths of `muscles` read: every body a point sits
+    /// on and its ancestors, ground excluded, parents before children (for
+    /// [`crate::model::skeleton::Skeleton::forward_velocities_of`]).
+    pub fn path_bodies(&self, muscles: &[usize]) -> Vec<usize> {
+        let sk = &self.skeleton;
+        let mut set = std::collections::BTreeSet::new();
+        for &i in muscles {
+            let MusclePath::Points(pp) = &self.paths[i] else {
+                return (1..sk.nodes.len()).collect();
+            };
+            for p in &pp.points {
+                let mut b = p.body();
+                while b != 0 && set.insert(b) {
+                    b = sk.nodes[b].parent;
+                }
+            }
+        }
+        let depth = |mut b: usize| {
+            let mut k = 0;
+            while b != 0 {
+                b = sk.nodes[b].parent;
+                k += 1;
+            }
+            k
+        };
+        let mut out: Vec<usize> = set.into_iter().collect();
+        out.sort_by_key(|&b| depth(b));
+        out
+    }
+
     /// Lengths and lengthening speeds of every path into `d.lengths`, `d.speeds`, from the
     /// kinematics already in `d.skeleton` (after [`crate::model::skeleton::Skeleton::forward_velocities`]
     /// at `(q, v)`). Panics on polynomial-surrogate paths.

@@ -19,12 +19,15 @@
 //! bodies it touches (the joints above their common ancestor move the whole path rigidly)
 //! and on those driving its moving points. So:
 //!
-//! * the skeleton part takes hyper-dual passes over the block pairs of `(q, v)` at fixed `w`;
+//! * the skeleton part takes hyper-dual passes over block pairs of `(q, v)` at fixed `w`,
+//!   each over only the bodies whose chain to the ground holds coordinates of both blocks
+//!   ([`skeleton_passes`]: one leg and the pelvis, never the two legs together);
 //!   S is linear in `w` (`∂S/∂w = M(q) λ`) and `w` never meets `v`, so its `(w, q)` block is the
 //!   Jacobian of `M(q) λ = ID(q, 0, λ) − ID(q, 0, 0)`, from first-order duals;
-//! * the paths take one hyper-dual pass per *packed* set of at most four coordinates (eight
+//! * the paths take one hyper-dual pass per *packed* set of at most three coordinates (six
 //!   seeded inputs `q_c, v_c`): every muscle whose `C_i` lies inside a pass reads the value,
-//!   gradient and Hessian of its `y_i` there, and only those paths are evaluated;
+//!   gradient and Hessian of its `y_i` there, and only those paths, and the bodies they
+//!   touch, are evaluated;
 //! * each muscle's `g_i(z)`, `z = (a, s, ṡ, y)`, takes one pass over at most six inputs;
 //! * the chain rule joins them: `∇²Φ_i = Jᵀ ∇²g J + Σ_k (∂g/∂y_k) ∇²y_k`, `J = ∂z/∂ζ`.
 //!
@@ -32,16 +35,21 @@
 //! the whole residual and with finite differences of its exact gradient.
 
 use super::{scratch, MuscleDriven, Work};
-use crate::ad::{AdWorkspace, VectorFunction, HESS_CHUNK};
+use crate::ad::{AdWorkspace, VectorFunction};
 use crate::model::muscle::TendonModel;
 use crate::model::Model;
 use crate::ocp::PhaseDynamics;
 use crate::scalar::Real;
-use nalgebra::{Const, SMatrix, SVector, U1};
+use nalgebra::{Const, SMatrix, SVector, Vector6, U1};
 use num_dual::{Derivative, HyperDualSVec64};
 use std::collections::BTreeSet;
 
-const H: usize = HESS_CHUNK;
+/// Seeds per hyper-dual pass. Smaller numbers than [`crate::ad::HESS_CHUNK`]'s 8 cost fewer
+/// bytes per operation (49 parts instead of 81), and the passes here are arranged so that few
+/// more are needed: with 6, Moco's 2D model needs 7 skeleton passes (one over the whole body,
+/// four over one leg and the pelvis, two over the torso and the pelvis) and one path pass per
+/// leg. Six is also the widest muscle input `z = (a, s, ṡ, ℓ, ℓ̇, ℓ̇_λ)`.
+const H: usize = 6;
 type HD = HyperDualSVec64<H, H>;
 
 /// One hyper-dual pass over path inputs: local ids `c` (q_c) and `nq + c` (v_c).
@@ -53,6 +61,20 @@ struct PathPass {
     e2: Vec<usize>,
     /// Muscles read from this pass.
     muscles: Vec<usize>,
+    /// The bodies their paths read ([`Model::path_bodies`]): the others are not moved.
+    bodies: Vec<usize>,
+}
+
+/// One hyper-dual pass of the skeleton part.
+#[derive(Clone, Debug)]
+struct SkeletonPass {
+    /// Inputs of `z = (q, v)` seeded in ε₁.
+    e1: Vec<usize>,
+    /// Inputs seeded in ε₂.
+    e2: Vec<usize>,
+    /// The bodies evaluated: those whose chain to the ground holds coordinates of both `e1`
+    /// and `e2`, and their ancestors, parents first.
+    bodies: Vec<usize>,
 }
 
 /// What the structured Hessian evaluates, fixed per model.
@@ -63,8 +85,8 @@ pub(super) struct Plan {
     /// Offset of muscle `i`'s gradient (`3 · 2|C_i|`) and Hessian (`3 · (2|C_i|)²`) storage.
     offsets: Vec<(usize, usize)>,
     passes: Vec<PathPass>,
-    /// Block pairs over the skeleton part's inputs `(q, v, w)`.
-    skeleton_blocks: Vec<(usize, usize)>,
+    /// The skeleton part's passes.
+    skeleton_passes: Vec<SkeletonPass>,
 }
 
 impl Plan {
@@ -97,7 +119,7 @@ impl Plan {
                     None => packed.push((c.iter().copied().collect(), vec![i])),
                 }
             } else {
-                // A path over more than four coordinates: its own block pairs.
+                // A path over more than three coordinates: its own block pairs.
                 let ins: Vec<usize> = c.iter().copied().chain(c.iter().map(|&k| nq + k)).collect();
                 let chunks: Vec<&[usize]> = ins.chunks(H).collect();
                 for (bi, a) in chunks.iter().enumerate() {
@@ -106,6 +128,7 @@ impl Plan {
                             e1: a.to_vec(),
                             e2: b.to_vec(),
                             muscles: vec![i],
+                            bodies: model.path_bodies(&[i]),
                         });
                     }
                 }
@@ -120,28 +143,141 @@ impl Plan {
             passes.push(PathPass {
                 e1: e.clone(),
                 e2: e,
+                bodies: model.path_bodies(&muscles),
                 muscles,
             });
         }
-        // Skeleton part over z = (q, v) (w enters linearly: its block comes from ∂(M λ)/∂q).
-        let nb = (2 * model.nv()).div_ceil(H);
-        let skeleton_blocks = (0..nb)
-            .flat_map(|bi| (bi..nb).map(move |bj| (bi, bj)))
-            .collect();
         Self {
             coords,
             offsets,
             passes,
-            skeleton_blocks,
+            skeleton_passes: skeleton_passes(&model.skeleton),
         }
     }
+}
+
+/// The skeleton part's passes over `z = (q, v)` (`w` enters linearly: its block comes from
+/// `∂(M λ)/∂q`).
+///
+/// `λᵀ ID` is a sum over bodies of the virtual power, at the generalised velocity λ, of each
+/// body's inertial, gravity and contact wrench (a contact sphere sits on one body and touches
+/// the fixed ground), and body `b`'s share depends only on the coordinates of the joints
+/// between `b` and the ground; a soft limit depends on its own coordinate alone. So a pass
+/// seeding input blocks `A` and `B` needs only the bodies whose chain to the ground holds
+/// coordinates of both (plus their ancestors, for the kinematics): a pass within one leg
+/// evaluates that leg and the pelvis, and a pass between the two legs needs no body and is
+/// skipped. The inputs are grouped by subtree into blocks of at most [`H`] so that blocks
+/// follow the branches. Anything that couples two branches (a body–body contact, a
+/// constraint) would have to be added here.
+fn skeleton_passes(sk: &crate::model::skeleton::Skeleton) -> Vec<SkeletonPass> {
+    let (nb, nv) = (sk.nodes.len(), sk.nv);
+    let mut children = vec![Vec::new(); nb];
+    for i in 1..nb {
+        children[sk.nodes[i].parent].push(i);
+    }
+    // Inputs (q_c, v_c) of node i's own coordinates.
+    let own = |i: usize| -> Vec<usize> {
+        let (_, _, v0, n) = sk.joint_range(i);
+        (v0..v0 + n).flat_map(|c| [c, nv + c]).collect()
+    };
+    // Preorder, then subtree sizes from the leaves up.
+    let mut pre = Vec::with_capacity(nb);
+    let mut stack = vec![0];
+    while let Some(i) = stack.pop() {
+        pre.push(i);
+        stack.extend(children[i].iter().rev());
+    }
+    let mut size = vec![0; nb];
+    for &i in pre.iter().rev() {
+        let below: usize = children[i].iter().map(|&c| size[c]).sum();
+        size[i] = below + if i == 0 { 0 } else { own(i).len() };
+    }
+    // Units: whole subtrees that fit in a block, else a node's own inputs and its children's.
+    fn units(
+        i: usize,
+        children: &[Vec<usize>],
+        size: &[usize],
+        own: &dyn Fn(usize) -> Vec<usize>,
+        out: &mut Vec<Vec<usize>>,
+    ) {
+        if i != 0 && size[i] <= H {
+            let mut all = Vec::new();
+            let mut stack = vec![i];
+            while let Some(j) = stack.pop() {
+                all.extend(own(j));
+                stack.extend(children[j].iter().rev());
+            }
+            if !all.is_empty() {
+                out.push(all);
+            }
+            return;
+        }
+        if i != 0 {
+            out.extend(own(i).chunks(H).map(<[usize]>::to_vec));
+        }
+        for &c in &children[i] {
+            units(c, children, size, own, out);
+        }
+    }
+    let mut us = Vec::new();
+    units(0, &children, &size, &own, &mut us);
+    // First fit, largest first (the stable sort keeps the tree order among equals).
+    us.sort_by_key(|u| std::cmp::Reverse(u.len()));
+    let mut blocks: Vec<Vec<usize>> = Vec::new();
+    for u in us {
+        match blocks.iter_mut().find(|b| b.len() + u.len() <= H) {
+            Some(b) => b.extend(u),
+            None => blocks.push(u),
+        }
+    }
+    // Per body, the coordinates of its chain to the ground.
+    let mut chain = vec![vec![false; nv]; nb];
+    for &i in pre.iter().skip(1) {
+        let (p, (_, _, v0, n)) = (sk.nodes[i].parent, sk.joint_range(i));
+        chain[i] = chain[p].clone();
+        chain[i][v0..v0 + n].iter_mut().for_each(|c| *c = true);
+    }
+    let depth = |mut b: usize| {
+        let mut k = 0;
+        while b != 0 {
+            b = sk.nodes[b].parent;
+            k += 1;
+        }
+        k
+    };
+    let mut passes = Vec::new();
+    for (i, a) in blocks.iter().enumerate() {
+        for b in &blocks[i..] {
+            let mut set = std::collections::BTreeSet::new();
+            for (body, ch) in chain.iter().enumerate().skip(1) {
+                let holds = |e: &[usize]| e.iter().any(|&k| ch[k % nv]);
+                if holds(a) && holds(b) {
+                    let mut j = body;
+                    while j != 0 && set.insert(j) {
+                        j = sk.nodes[j].parent;
+                    }
+                }
+            }
+            if set.is_empty() {
+                continue;
+            }
+            let mut bodies: Vec<usize> = set.into_iter().collect();
+            bodies.sort_by_key(|&j| depth(j));
+            passes.push(SkeletonPass {
+                e1: a.clone(),
+                e2: b.clone(),
+                bodies,
+            });
+        }
+    }
+    passes
 }
 
 /// Reusable buffers of one thread.
 pub(super) struct HessWork {
     ad: AdWorkspace,
     data: crate::model::ModelData<HD>,
-    zs: Vec<f64>,
+    zh: Vec<HD>,
     hs: Vec<f64>,
     mv: Vec<f64>,
     mj: Vec<f64>,
@@ -169,7 +305,7 @@ impl HessWork {
         Self {
             ad: AdWorkspace::new(),
             data: m.create_data(),
-            zs: vec![0.0; 2 * nq],
+            zh: vec![HD::from_re(0.0); 2 * nq],
             hs: vec![0.0; 4 * nq * nq],
             mv: vec![0.0; nq],
             mj: vec![0.0; nq * nq],
@@ -187,11 +323,13 @@ impl HessWork {
     }
 }
 
-/// The skeleton part `S(q, v, w)` as a one-output function of `z = (q, v)` at fixed `w`.
+/// The skeleton part `S(q, v, w)` as a one-output function of `z = (q, v)` at fixed `w`,
+/// over `bodies` only (see [`skeleton_passes`]).
 struct SkeletonPart<'a> {
     md: &'a MuscleDriven,
     lambda: &'a [f64],
     w: &'a [f64],
+    bodies: &'a [usize],
 }
 
 impl VectorFunction for SkeletonPart<'_> {
@@ -214,15 +352,20 @@ impl VectorFunction for SkeletonPart<'_> {
                     *s = T::c(wi);
                 }
                 let w = &wk.va[..nv];
-                m.contact_forces(&mut wk.data, q, v);
+                let d = &mut wk.data;
+                m.skeleton
+                    .forward_velocities_of(&mut d.skeleton, q, v, self.bodies);
+                d.f_ext.iter_mut().for_each(|f| *f = Vector6::zeros());
+                for s in m.contacts.iter().filter(|s| self.bodies.contains(&s.body)) {
+                    d.f_ext[s.body] += s.calc(&m.skeleton, &d.skeleton).wrench();
+                }
                 wk.tau.iter_mut().for_each(|t| *t = T::zero());
                 for l in &m.limits {
                     l.apply(q, v, &mut wk.tau);
                 }
-                let d = &mut wk.data;
-                let tau_id = m
-                    .skeleton
-                    .inverse_dynamics_prepared(&mut d.skeleton, w, &d.f_ext);
+                let tau_id =
+                    m.skeleton
+                        .inverse_dynamics_of(&mut d.skeleton, w, &d.f_ext, self.bodies);
                 let mut s = T::zero();
                 for ((&t, &lim), &l) in tau_id.iter().zip(&wk.tau).zip(self.lambda) {
                     s += (t - lim) * l;
@@ -269,13 +412,17 @@ impl VectorFunction for MassTimes<'_> {
     }
 }
 
-fn seed(v: f64, slot1: Option<usize>, slot2: Option<usize>) -> HD {
-    let mut x = HD::from_re(v);
+fn seed<const N: usize>(
+    v: f64,
+    slot1: Option<usize>,
+    slot2: Option<usize>,
+) -> HyperDualSVec64<N, N> {
+    let mut x = HyperDualSVec64::from_re(v);
     if let Some(k) = slot1 {
-        x.eps1 = Derivative::derivative_generic(Const::<H>, U1, k);
+        x.eps1 = Derivative::derivative_generic(Const::<N>, U1, k);
     }
     if let Some(k) = slot2 {
-        x.eps2 = Derivative::derivative_generic(U1, Const::<H>, k);
+        x.eps2 = Derivative::derivative_generic(U1, Const::<N>, k);
     }
     x
 }
@@ -314,17 +461,30 @@ impl MuscleDriven {
         // Skeleton part.
         let n2 = 2 * nq;
         let w_acc = &u[nm + na..nm + na + nq];
-        hw.zs[..n2].copy_from_slice(&x[..n2]);
         hw.hs.iter_mut().for_each(|v| *v = 0.0);
-        let part = SkeletonPart {
-            md: self,
-            lambda,
-            w: w_acc,
-        };
-        let blocks = Some(&self.plan.skeleton_blocks[..]);
-        let (z, hs) = (&hw.zs[..n2], &mut hw.hs[..n2 * n2]);
-        hw.ad
-            .weighted_hessian_blocks(&part, z, (&[1.0], &[0.0]), false, blocks, hs);
+        let hs = &mut hw.hs[..n2 * n2];
+        for pass in &self.plan.skeleton_passes {
+            let (e1, e2) = (&pass.e1, &pass.e2);
+            let part = SkeletonPart {
+                md: self,
+                lambda,
+                w: w_acc,
+                bodies: &pass.bodies,
+            };
+            let slot = |e: &[usize], k: usize| e.iter().position(|&i| i == k);
+            for (k, zk) in hw.zh.iter_mut().enumerate() {
+                *zk = seed(x[k], slot(e1, k), slot(e2, k));
+            }
+            let mut s = [HD::from_re(0.0)];
+            part.eval(&hw.zh, &mut s);
+            let h: SMatrix<f64, H, H> = s[0].eps1eps2.unwrap_generic(Const::<H>, Const::<H>);
+            for (p, &a) in e1.iter().enumerate() {
+                for (r, &b) in e2.iter().enumerate() {
+                    hs[a * n2 + b] = h[(p, r)];
+                    hs[b * n2 + a] = h[(p, r)];
+                }
+            }
+        }
         for a in 0..n2 {
             for b in 0..n2 {
                 h[a * ld + b] += hs[a * n2 + b];
@@ -455,11 +615,13 @@ impl MuscleDriven {
             hw.lh[c] = HD::from_re(lambda[c]);
         }
         let sk = &mut hw.data.skeleton;
-        m.skeleton.forward_velocities(sk, &hw.qh, &hw.vh);
+        m.skeleton
+            .forward_velocities_of(sk, &hw.qh, &hw.vh, &pass.bodies);
         for &i in &pass.muscles {
             hw.tmp[i] = m.path_length_and_speed(sk, i, &hw.qh, &hw.vh);
         }
-        m.skeleton.forward_velocities(sk, &hw.qh, &hw.lh);
+        m.skeleton
+            .forward_velocities_of(sk, &hw.qh, &hw.lh, &pass.bodies);
         let diagonal = pass.e1 == pass.e2;
         for &i in &pass.muscles {
             let (_, sl) = m.path_length_and_speed(sk, i, &hw.qh, &hw.lh);

@@ -40,6 +40,29 @@ impl Skeleton {
         d.tau.as_slice()
     }
 
+    /// [`Self::inverse_dynamics_prepared`] over `bodies` alone, listed as for
+    /// [`Self::forward_velocities_of`] (which must have moved them): the other bodies count as
+    /// massless and unloaded, their kinematics are not read and their coordinates get τ = 0.
+    /// A body's own share of `λᵀτ` depends only on the coordinates above it, so leaving bodies
+    /// out changes no second derivative in the coordinates of the bodies that remain.
+    pub fn inverse_dynamics_of<'a, T: Real>(
+        &self,
+        d: &'a mut SkeletonData<T>,
+        vdot: &[T],
+        f_ext: &[Vector6<T>],
+        bodies: &[usize],
+    ) -> &'a [T] {
+        d.tau.iter_mut().for_each(|t| *t = T::zero());
+        self.rnea_root(d);
+        for &i in bodies {
+            self.rnea_forward_body(d, i, vdot, f_ext);
+        }
+        for &i in bodies.iter().rev() {
+            self.rnea_backward_body(d, i);
+        }
+        d.tau.as_slice()
+    }
+
     fn rnea_pass<T: Real>(&self, d: &mut SkeletonData<T>, vdot: &[T], f_ext: &[Vector6<T>]) {
         assert_eq!(vdot.len(), self.nv, "vdot length must be nv = {}", self.nv);
         assert!(
@@ -86,13 +109,17 @@ impl Skeleton {
     /// Backward pass: `τ = Sᵀf`, accumulating each body's wrench into its parent.
     pub(crate) fn rnea_backward<T: Real>(&self, d: &mut SkeletonData<T>) {
         for i in (1..self.nodes.len()).rev() {
-            let n = &self.nodes[i];
-            for k in n.v_start..n.v_start + n.joint.nv() {
-                d.tau[k] = d.s[k].dot(&d.f[i]);
-            }
-            let fp = d.x_parent[i].force_to_parent(&d.f[i]);
-            d.f[n.parent] += fp;
+            self.rnea_backward_body(d, i);
         }
+    }
+
+    fn rnea_backward_body<T: Real>(&self, d: &mut SkeletonData<T>, i: usize) {
+        let n = &self.nodes[i];
+        for k in n.v_start..n.v_start + n.joint.nv() {
+            d.tau[k] = d.s[k].dot(&d.f[i]);
+        }
+        let fp = d.x_parent[i].force_to_parent(&d.f[i]);
+        d.f[n.parent] += fp;
     }
 
     /// `out += Jᵀ w`: the generalised force of wrench `w` (ground frame, `[moment about the

@@ -24,6 +24,21 @@ impl Skeleton {
         self.joints_pass(d, q, v, true);
     }
 
+    /// [`Self::forward_velocities`] for `bodies` only, each listed after its parent and with
+    /// all its ancestors listed; the other bodies keep what they had.
+    pub fn forward_velocities_of<T: Real>(
+        &self,
+        d: &mut SkeletonData<T>,
+        q: &[T],
+        v: &[T],
+        bodies: &[usize],
+    ) {
+        for &i in bodies {
+            self.joint_local(d, i, q, v);
+            self.propagate_body(d, i, true);
+        }
+    }
+
     fn joints_pass<T: Real>(&self, d: &mut SkeletonData<T>, q: &[T], v: &[T], with_v: bool) {
         assert!(
             q.len() == self.nq && v.len() == self.nv,
