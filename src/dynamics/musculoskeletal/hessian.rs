@@ -31,8 +31,9 @@
 //! * each muscle's `g_i(z)`, `z = (a, s, ṡ, y)`, takes one pass over at most six inputs;
 //! * the chain rule joins them: `∇²Φ_i = Jᵀ ∇²g J + Σ_k (∂g/∂y_k) ∇²y_k`, `J = ∂z/∂ζ`.
 //!
-//! Every term is exact; `tests/muscle_hessian.rs` compares the sum with hyper-dual passes over
-//! the whole residual and with finite differences of its exact gradient.
+//! Every term is exact. `tests/gait2d.rs` compares the sum, entry by entry, with hyper-dual
+//! passes over the whole point (rigid and compliant tendons), and checks the NLP's derivatives
+//! against finite differences.
 
 use super::{scratch, MuscleDriven, Work};
 use crate::ad::{AdWorkspace, VectorFunction};
