@@ -64,29 +64,15 @@ impl Model {
     /// [`crate::model::skeleton::Skeleton::forward_velocities_of`]).
     pub fn path_bodies(&self, muscles: &[usize]) -> Vec<usize> {
         let sk = &self.skeleton;
-        let mut set = std::collections::BTreeSet::new();
+        let mut on = Vec::new();
         for &i in muscles {
-            let MusclePath::Points(pp) = &self.paths[i] else {
-                return (1..sk.nodes.len()).collect();
-            };
-            for p in &pp.points {
-                let mut b = p.body();
-                while b != 0 && set.insert(b) {
-                    b = sk.nodes[b].parent;
-                }
+            match &self.paths[i] {
+                MusclePath::Points(pp) => on.extend(pp.points.iter().map(|p| p.body())),
+                // A surrogate path has no bodies of its own: assume it reads them all.
+                MusclePath::Polynomial(_) => on.extend(1..sk.nodes.len()),
             }
         }
-        let depth = |mut b: usize| {
-            let mut k = 0;
-            while b != 0 {
-                b = sk.nodes[b].parent;
-                k += 1;
-            }
-            k
-        };
-        let mut out: Vec<usize> = set.into_iter().collect();
-        out.sort_by_key(|&b| depth(b));
-        out
+        sk.with_ancestors(on)
     }
 
     /// Lengths and lengthening speeds of every path into `d.lengths`, `d.speeds`, from the

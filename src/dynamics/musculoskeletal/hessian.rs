@@ -238,32 +238,15 @@ fn skeleton_passes(sk: &crate::model::skeleton::Skeleton) -> Vec<SkeletonPass> {
         chain[i] = chain[p].clone();
         chain[i][v0..v0 + n].iter_mut().for_each(|c| *c = true);
     }
-    let depth = |mut b: usize| {
-        let mut k = 0;
-        while b != 0 {
-            b = sk.nodes[b].parent;
-            k += 1;
-        }
-        k
-    };
     let mut passes = Vec::new();
     for (i, a) in blocks.iter().enumerate() {
         for b in &blocks[i..] {
-            let mut set = std::collections::BTreeSet::new();
-            for (body, ch) in chain.iter().enumerate().skip(1) {
-                let holds = |e: &[usize]| e.iter().any(|&k| ch[k % nv]);
-                if holds(a) && holds(b) {
-                    let mut j = body;
-                    while j != 0 && set.insert(j) {
-                        j = sk.nodes[j].parent;
-                    }
-                }
-            }
-            if set.is_empty() {
+            let holds = |ch: &[bool], e: &[usize]| e.iter().any(|&k| ch[k % nv]);
+            let both = (1..nb).filter(|&j| holds(&chain[j], a) && holds(&chain[j], b));
+            let bodies = sk.with_ancestors(both);
+            if bodies.is_empty() {
                 continue;
             }
-            let mut bodies: Vec<usize> = set.into_iter().collect();
-            bodies.sort_by_key(|&j| depth(j));
             passes.push(SkeletonPass {
                 e1: a.clone(),
                 e2: b.clone(),
@@ -413,17 +396,13 @@ impl VectorFunction for MassTimes<'_> {
     }
 }
 
-fn seed<const N: usize>(
-    v: f64,
-    slot1: Option<usize>,
-    slot2: Option<usize>,
-) -> HyperDualSVec64<N, N> {
-    let mut x = HyperDualSVec64::from_re(v);
+fn seed(v: f64, slot1: Option<usize>, slot2: Option<usize>) -> HD {
+    let mut x = HD::from_re(v);
     if let Some(k) = slot1 {
-        x.eps1 = Derivative::derivative_generic(Const::<N>, U1, k);
+        x.eps1 = Derivative::derivative_generic(Const::<H>, U1, k);
     }
     if let Some(k) = slot2 {
-        x.eps2 = Derivative::derivative_generic(U1, Const::<N>, k);
+        x.eps2 = Derivative::derivative_generic(U1, Const::<H>, k);
     }
     x
 }
@@ -652,6 +631,77 @@ impl MuscleDriven {
                     }
                 }
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::skeleton::{examples, Skeleton};
+
+    /// Whether the joints of coordinates `a` and `b` lie on one chain to the ground.
+    fn related(sk: &Skeleton, a: usize, b: usize) -> bool {
+        let owner = |c: usize| {
+            (1..sk.nodes.len())
+                .find(|&i| {
+                    let (_, _, v0, n) = sk.joint_range(i);
+                    (v0..v0 + n).contains(&c)
+                })
+                .unwrap()
+        };
+        let above = |mut i: usize, a: usize| loop {
+            if i == a {
+                break true;
+            }
+            if i == 0 {
+                break false;
+            }
+            i = sk.nodes[i].parent;
+        };
+        let (na, nb) = (owner(a), owner(b));
+        above(na, nb) || above(nb, na)
+    }
+
+    /// The passes cover every structurally nonzero input pair, skip only unrelated ones, seed
+    /// at most `H` inputs per side, and list each pass's bodies parents first with their
+    /// ancestors; on the planar and the 3D (6-dof pelvis: wider than a block) skeletons.
+    #[test]
+    fn skeleton_passes_cover_every_related_pair() {
+        for (sk, expect) in [
+            (examples::planar_gait_10dof(), Some(7)),
+            (examples::full_body_23dof(), None),
+        ] {
+            let nv = sk.nv;
+            let passes = skeleton_passes(&sk);
+            if let Some(n) = expect {
+                assert_eq!(passes.len(), n);
+            }
+            let mut covered = vec![false; 4 * nv * nv];
+            for p in &passes {
+                assert!(p.e1.len() <= H && p.e2.len() <= H);
+                for (k, &b) in p.bodies.iter().enumerate() {
+                    let parent = sk.nodes[b].parent;
+                    assert!(parent == 0 || p.bodies[..k].contains(&parent));
+                }
+                for &a in &p.e1 {
+                    for &b in &p.e2 {
+                        covered[a * 2 * nv + b] = true;
+                        covered[b * 2 * nv + a] = true;
+                    }
+                }
+            }
+            let mut skipped = 0;
+            for a in 0..2 * nv {
+                for b in 0..2 * nv {
+                    if related(&sk, a % nv, b % nv) {
+                        assert!(covered[a * 2 * nv + b], "pair ({a}, {b}) has no pass");
+                    } else if !covered[a * 2 * nv + b] {
+                        skipped += 1;
+                    }
+                }
+            }
+            assert!(skipped > 0, "the two legs never share a pass");
         }
     }
 }

@@ -24,8 +24,30 @@ impl Skeleton {
         self.joints_pass(d, q, v, true);
     }
 
+    /// `bodies` and all their ancestors, ground excluded, each after its parent: the list
+    /// [`Self::forward_velocities_of`] takes.
+    pub fn with_ancestors(&self, bodies: impl IntoIterator<Item = usize>) -> Vec<usize> {
+        let mut set = std::collections::BTreeSet::new();
+        for mut b in bodies {
+            while b != 0 && set.insert(b) {
+                b = self.nodes[b].parent;
+            }
+        }
+        let depth = |mut b: usize| {
+            let mut k = 0;
+            while b != 0 {
+                b = self.nodes[b].parent;
+                k += 1;
+            }
+            k
+        };
+        let mut out: Vec<usize> = set.into_iter().collect();
+        out.sort_by_key(|&b| depth(b));
+        out
+    }
+
     /// [`Self::forward_velocities`] for `bodies` only, each listed after its parent and with
-    /// all its ancestors listed; the other bodies keep what they had.
+    /// all its ancestors listed ([`Self::with_ancestors`]); the other bodies keep what they had.
     pub fn forward_velocities_of<T: Real>(
         &self,
         d: &mut SkeletonData<T>,
