@@ -73,25 +73,39 @@ pub trait PhaseDynamics: Send + Sync {
         false
     }
     /// Whether [`Self::add_residual_hessian`] is implemented. The transcription then takes
-    /// the residual's curvature from it instead of from hyper-dual passes over the whole
-    /// point function.
+    /// the residual's curvature, and the outputs' curvature, from it instead of from
+    /// hyper-dual passes over the whole point function.
     fn has_residual_hessian(&self) -> bool {
         false
     }
     /// Add `Σ_k w_k ∇²_ζ F_k(x, f(x, u, p), u, p)` over `ζ = (x, u, p)` to the dense
-    /// row-major matrix `h` (leading dimension `ld`, both triangles), exactly. Called only
-    /// when [`Self::has_residual_hessian`] holds; must not allocate after its first call
-    /// on a thread.
+    /// row-major matrix `out.h` (leading dimension `out.ld`, both triangles), exactly.
+    ///
+    /// When `c` is not empty (one weight per output, from output-tracking goals), also add
+    /// `Σ_i c_i ∇²_ζ y_i` and write the outputs' Jacobian `∂y/∂ζ` into
+    /// `out.output_jacobian` (row-major `n_outputs × ld`, every entry). Called only when
+    /// [`Self::has_residual_hessian`] holds; must not allocate after its first call on a
+    /// thread.
     fn add_residual_hessian(
         &self,
         _x: &[f64],
         _u: &[f64],
         _p: &[f64],
         _w: &[f64],
-        _h: &mut [f64],
-        _ld: usize,
+        _c: &[f64],
+        _out: HessianOut<'_>,
     ) {
     }
+}
+
+/// Where [`PhaseDynamics::add_residual_hessian`] writes.
+pub struct HessianOut<'a> {
+    /// Dense row-major Hessian over `ζ` (and a trailing duration, if any), added to.
+    pub h: &'a mut [f64],
+    /// Leading dimension of `h`.
+    pub ld: usize,
+    /// `∂y/∂ζ`, row-major `n_outputs × ld`, overwritten when output weights are given.
+    pub output_jacobian: &'a mut [f64],
 }
 
 /// An explicit system `ẋ = f(x, u)` from [`crate::dynamics::Dynamics`] (no parameters).

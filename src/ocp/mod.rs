@@ -23,7 +23,7 @@ mod terms;
 
 pub use bounds::{Bounds, Variable};
 pub use check::{check_phase, CheckedPhase};
-pub use dynamics::{Explicit, LeastSquares, NoTerms, PhaseDynamics, PhaseTerms};
+pub use dynamics::{Explicit, HessianOut, LeastSquares, NoTerms, PhaseDynamics, PhaseTerms};
 pub use goal::{Constraint, Exponent, Goal, GoalKind, Pair};
 pub use phase::Phase;
 pub use terms::{EffortTerm, EndVar, EndpointTerm, LinearExpr, LinearRow, TrackingTerm};

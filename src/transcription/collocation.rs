@@ -130,6 +130,8 @@ pub(super) struct ThreadWorkspace {
     pub wb: Vec<f64>,
     /// Model outputs at the current point.
     pub y: [f64; super::point::MAX_OUTPUTS],
+    /// Their Jacobian over the point's inputs (row-major).
+    pub yjac: Vec<f64>,
 }
 
 impl Default for ThreadWorkspace {
@@ -141,6 +143,7 @@ impl Default for ThreadWorkspace {
             wa: Vec::new(),
             wb: Vec::new(),
             y: [0.0; super::point::MAX_OUTPUTS],
+            yjac: Vec::new(),
         }
     }
 }

@@ -16,18 +16,28 @@
 //! Hessian passes go over the block pairs of the point pattern ([`super::pattern`]). When the
 //! dynamics supplies its residual's Hessian
 //! ([`crate::ocp::PhaseDynamics::add_residual_hessian`], e.g. the muscle-driven dynamics
-//! assembled from skeleton, path and muscle parts), the passes skip the residual and cover
-//! only the pairs where the rest of `φ_j` has curvature; passes where output-tracking terms
-//! have none also take the model outputs as constants. The dynamics then adds `Σ λ_k ∇²F_k`.
+//! assembled from skeleton, path and muscle parts), the passes skip the residual, take the
+//! model outputs `y` as constants, and cover only the pairs where the rest of `φ_j` has
+//! curvature. The dynamics then adds `Σ λ_k ∇²F_k` and, for output-tracking goals
+//! `φ_y = Σ_k w_k Σ_i c_ki (y_i − r_ki)²`, also `Σ_i (∂φ_y/∂y_i) ∇²y_i` and the Jacobian
+//! `J = ∂y/∂ζ`, from which the Gauss–Newton part `Jᵀ (∂²φ_y/∂y²) J` (diagonal middle)
+//! follows here. (Tracking goals need a fixed time range, checked in [`crate::ocp`], so the
+//! output terms never meet the duration.)
 
 use super::assemble::{columns, time_cols};
 use super::collocation::{ThreadWorkspace, Workspace};
-use super::point::{Outputs, PointFn};
+use super::point::{Outputs, PointFn, MAX_OUTPUTS};
 use super::Collocation;
 use crate::ad::{ScalarFunction, VectorFunction};
 use crate::nlp::{EvalError, EvalResult};
 use crate::ocp::{PhaseDynamics, PhaseTerms};
 use crate::scalar::Real;
+
+/// `∂φ_y/∂y` and the diagonal of `∂²φ_y/∂y²` of the output-tracking terms at one point.
+struct OutputWeights {
+    grad: [f64; MAX_OUTPUTS],
+    curv: [f64; MAX_OUTPUTS],
+}
 
 /// The Mayer term as a one-output function of `(x_N, p)`.
 struct MayerFn<'a, U> {
@@ -246,6 +256,28 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         Ok(())
     }
 
+    /// Derivatives of point `j`'s output-tracking terms `φ_y = Σ_k w_k Σ_i c_ki (y_i − r_ki)²`
+    /// in the outputs `y`, at the goal slots' weights `w` (constant: the time is fixed).
+    fn output_weights(&self, j: usize, y: &[f64], w: &[f64]) -> OutputWeights {
+        let refs = &self.refs[j * self.n_ref..(j + 1) * self.n_ref];
+        let mut o = OutputWeights {
+            grad: [0.0; MAX_OUTPUTS],
+            curv: [0.0; MAX_OUTPUTS],
+        };
+        let mut r = 0;
+        for (k, g) in self.phase.tracking.iter().enumerate() {
+            let w = w[self.dims.m_con + self.phase.effort.len() + k];
+            for &(i, _, c) in &g.states {
+                if g.outputs {
+                    o.grad[i] += w * 2.0 * c * (y[i] - refs[r]);
+                    o.curv[i] += w * 2.0 * c;
+                }
+                r += 1;
+            }
+        }
+        o
+    }
+
     /// Lagrangian Hessian of point `j` into `t.hess`; returns the Hessian's leading size.
     /// `mu` are the per-point dynamics weights, `scale` the goal-slot scales.
     fn point_hessian(
@@ -287,33 +319,48 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         let h = &mut t.hess[..n * n];
         if self.settings.structured_hessian && self.dynamics.has_residual_hessian() {
             h.iter_mut().for_each(|v| *v = 0.0);
+            let (x, up) = z[..nzeta].split_at(d.nx);
+            let (u, p) = up.split_at(d.nu);
+            // The passes take the model outputs as constants; their curvature comes from the
+            // dynamics below.
+            let ny = self.dynamics.n_outputs();
+            let tracks_outputs = self.phase.tracking.iter().any(|g| g.outputs);
+            if tracks_outputs {
+                self.dynamics.outputs(x, u, p, &mut t.y[..ny]);
+            }
             let rest = PointFn {
                 residual: false,
+                fixed_outputs: tracks_outputs.then_some(&t.y[..ny]),
                 ..f
             };
             let blocks = Some(&self.pattern.rest[..]);
             t.ad.weighted_hessian_blocks(&rest, z, (wa, wb), free, blocks, h);
-            let (x, up) = z[..nzeta].split_at(d.nx);
-            let (u, p) = up.split_at(d.nu);
-            if !self.pattern.rest_plain.is_empty() {
-                // Output-tracking terms (if any) take the model outputs as constants here.
-                let ny = self.dynamics.n_outputs();
-                let fixed = if self.phase.tracking.iter().any(|g| g.outputs) {
-                    self.dynamics.outputs(x, u, p, &mut t.y[..ny]);
-                    Some(&t.y[..ny])
-                } else {
-                    None
-                };
-                let plain = PointFn {
-                    fixed_outputs: fixed,
-                    ..rest
-                };
-                let blocks = Some(&self.pattern.rest_plain[..]);
-                t.ad.weighted_hessian_blocks(&plain, z, (wa, wb), free, blocks, h);
+            let ot = tracks_outputs.then(|| self.output_weights(j, &t.y[..ny], wa));
+            let c = ot.as_ref().map_or(&[][..], |o| &o.grad[..ny]);
+            if t.yjac.len() < ny * n {
+                t.yjac.resize(ny * n, 0.0);
             }
             let nr = self.phase.residual_names.len();
-            let w = &wa[d.nx..d.nx + nr];
-            self.dynamics.add_residual_hessian(x, u, p, w, h, n);
+            let out = crate::ocp::HessianOut {
+                h: &mut *h,
+                ld: n,
+                output_jacobian: &mut t.yjac[..ny * n],
+            };
+            self.dynamics
+                .add_residual_hessian(x, u, p, &wa[d.nx..d.nx + nr], c, out);
+            if let Some(o) = ot {
+                // Gauss–Newton part Jᵀ (∇²_y φ) J (∇²_y φ is diagonal).
+                let jy = &t.yjac[..ny * n];
+                for i in (0..ny).filter(|&i| o.curv[i] != 0.0) {
+                    let row = &jy[i * n..(i + 1) * n];
+                    for a in (0..nzeta).filter(|&a| row[a] != 0.0) {
+                        let ca = o.curv[i] * row[a];
+                        for b in (0..nzeta).filter(|&b| row[b] != 0.0) {
+                            h[a * n + b] += ca * row[b];
+                        }
+                    }
+                }
+            }
             return n;
         }
         let full = Some(&self.pattern.blocks[..]);

@@ -39,13 +39,11 @@ pub struct PointPattern {
     /// The other pairs holding an entry: their passes skip the dynamics residual (the
     /// expensive part of a muscle-driven point), whose Hessian is zero there.
     pub light: Vec<(usize, usize)>,
-    /// Pairs holding an entry of the Hessian of everything but the residual: the passes
-    /// (skipping the residual) when the dynamics adds the residual's Hessian itself
+    /// Pairs holding an entry of the Hessian of everything but the residual, the model
+    /// outputs taken as constants: the passes when the dynamics adds the curvature of the
+    /// residual and of the outputs itself
     /// ([`crate::ocp::PhaseDynamics::add_residual_hessian`]).
     pub rest: Vec<(usize, usize)>,
-    /// The pairs of `rest` (moved out of it) where the output-tracking terms have no entry:
-    /// their passes take the model outputs as constants.
-    pub rest_plain: Vec<(usize, usize)>,
 }
 
 impl PointPattern {
@@ -59,18 +57,18 @@ impl PointPattern {
         } else {
             Vec::new()
         };
-        Self::with_blocks(vec![true; m_con * nzeta], hess, time, nzeta, [None; 3])
+        Self::with_blocks(vec![true; m_con * nzeta], hess, time, nzeta, [None; 2])
     }
 
     /// `residual = (mask, nt)`: `mask[a * nt + b]` tells whether the residual's Hessian has
-    /// entry `(a, b)` (`None`: assume everywhere); `rest` the same for everything else,
-    /// `outputs` for the output-tracking terms.
+    /// entry `(a, b)` (`None`: assume everywhere); `rest` the same for everything else at
+    /// constant model outputs.
     fn with_blocks(
         jac: Vec<bool>,
         hess: Vec<(usize, usize)>,
         time: Vec<usize>,
         nzeta: usize,
-        [residual, rest, outputs]: [Option<(&[bool], usize)>; 3],
+        [residual, rest]: [Option<(&[bool], usize)>; 2],
     ) -> Self {
         let h = crate::ad::HESS_CHUNK;
         let mut blocks: Vec<(usize, usize)> = hess
@@ -86,11 +84,7 @@ impl PointPattern {
                 (bj * h..((bj + 1) * h).min(nt)).any(|b| mask[a * nt + b] || mask[b * nt + a])
             }),
         };
-        let (rest, rest_plain) = blocks
-            .iter()
-            .copied()
-            .filter(|&p| holds(rest, p))
-            .partition(|&p| holds(outputs, p));
+        let rest = blocks.iter().copied().filter(|&p| holds(rest, p)).collect();
         let (blocks, light) = blocks.into_iter().partition(|&p| holds(residual, p));
         Self {
             jac,
@@ -99,7 +93,6 @@ impl PointPattern {
             blocks,
             light,
             rest,
-            rest_plain,
         }
     }
 }
@@ -129,13 +122,9 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         let nt = nzeta + usize::from(free);
         let (mut jmask, mut hmask) = (vec![false; d.m_con * nzeta], vec![false; nt * nt]);
         let (mut rmask, mut omask) = (vec![false; nt * nt], vec![false; nt * nt]);
-        let mut ymask = vec![false; nt * nt];
-        // Integrand slots of output-tracking goals (after the effort goals).
-        let ne = self.phase.effort.len();
-        let yslots: Vec<usize> = (self.phase.tracking.iter().enumerate())
-            .filter(|(_, t)| t.outputs)
-            .map(|(k, _)| d.m_con + ne + k)
-            .collect();
+        let tracks_outputs = self.phase.tracking.iter().any(|t| t.outputs);
+        let ny = self.dynamics.n_outputs();
+        let mut y = vec![0.0; ny];
         let nr = self.phase.residual_names.len();
         let mut ws = std::mem::take(&mut self.ws);
         let mut rng = Lcg(0x5eed);
@@ -176,13 +165,18 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             probe(&f, &|_| true, true, &mut hmask);
             // The residual rows alone (their weights do not depend on the duration).
             probe(&f, &residual, false, &mut rmask);
-            // Everything else, the residual skipped; then the output-tracking terms alone.
+            // Everything else, the residual skipped and the outputs constant.
+            if tracks_outputs {
+                let (x, up) = ws.zeta[..nzeta].split_at(d.nx);
+                let (u, p) = up.split_at(d.nu);
+                self.dynamics.outputs(x, u, p, &mut y);
+            }
             let rest = PointFn {
                 residual: false,
+                fixed_outputs: tracks_outputs.then_some(&y[..]),
                 ..f
             };
             probe(&rest, &|k| !residual(k), true, &mut omask);
-            probe(&rest, &|k| yslots.contains(&k), true, &mut ymask);
         }
         self.ws = ws;
         let hess = (0..nzeta)
@@ -194,7 +188,7 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         } else {
             Vec::new()
         };
-        let masks = [&rmask, &omask, &ymask].map(|m| Some((&m[..], nt)));
+        let masks = [&rmask, &omask].map(|m| Some((&m[..], nt)));
         PointPattern::with_blocks(jmask, hess, time, nzeta, masks)
     }
 

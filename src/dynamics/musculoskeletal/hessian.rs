@@ -31,6 +31,13 @@
 //! * each muscle's `g_i(z)`, `z = (a, s, ṡ, y)`, takes one pass over at most six inputs;
 //! * the chain rule joins them: `∇²Φ_i = Jᵀ ∇²g J + Σ_k (∂g/∂y_k) ∇²y_k`, `J = ∂z/∂ζ`.
 //!
+//! The contact outputs `y` (each group's summed sphere force, a function of `(q, v)`) have
+//! the same structure as the skeleton part: a sphere's force depends on the coordinates of
+//! its body's chain only. Output-tracking goals weight them with `c = ∂φ/∂y`, so the
+//! skeleton passes evaluate `S + Σ_i c_i y_i`, which adds `Σ_i c_i ∇²y_i` for the price of a
+//! few products per sphere; the transcription adds the Gauss–Newton part `Jᵀ(∇²_y φ)J` from
+//! the outputs' Jacobian, which one first-order pass over `(q, v)` gives.
+//!
 //! Every term is exact. `tests/gait2d.rs` compares the sum, entry by entry, with hyper-dual
 //! passes over the whole point (rigid and compliant tendons), and checks the NLP's derivatives
 //! against finite differences.
@@ -39,7 +46,7 @@ use super::{scratch, MuscleDriven, Work};
 use crate::ad::{AdWorkspace, VectorFunction};
 use crate::model::muscle::TendonModel;
 use crate::model::Model;
-use crate::ocp::PhaseDynamics;
+use crate::ocp::{HessianOut, PhaseDynamics};
 use crate::scalar::Real;
 use nalgebra::{Const, SMatrix, SVector, Vector6, U1};
 use num_dual::{Derivative, HyperDualSVec64};
@@ -275,6 +282,11 @@ pub(super) struct HessWork {
     idx: Vec<usize>,
     jac: Vec<f64>,
     loc: Vec<f64>,
+    /// Per contact sphere, the output weights of its group's force.
+    sw: Vec<[f64; 3]>,
+    /// Output values and Jacobian over `(q, v)`.
+    yv: Vec<f64>,
+    yj: Vec<f64>,
 }
 
 impl HessWork {
@@ -303,17 +315,23 @@ impl HessWork {
             idx: vec![0; nl],
             jac: vec![0.0; 6 * nl],
             loc: vec![0.0; nl * nl],
+            sw: vec![[0.0; 3]; m.contacts.len()],
+            yv: vec![0.0; md.n_outputs()],
+            yj: vec![0.0; md.n_outputs() * 2 * nq],
         }
     }
 }
 
-/// The skeleton part `S(q, v, w)` as a one-output function of `z = (q, v)` at fixed `w`,
-/// over `bodies` only (see [`skeleton_passes`]).
+/// The skeleton part `S(q, v, w)` plus the weighted contact outputs `Σ c_i y_i(q, v)` as a
+/// one-output function of `z = (q, v)` at fixed `w`, over `bodies` only (see
+/// [`skeleton_passes`]).
 struct SkeletonPart<'a> {
     md: &'a MuscleDriven,
     lambda: &'a [f64],
     w: &'a [f64],
     bodies: &'a [usize],
+    /// Per contact sphere, the weights of its force components (empty: no outputs).
+    spheres: &'a [[f64; 3]],
 }
 
 impl VectorFunction for SkeletonPart<'_> {
@@ -340,8 +358,20 @@ impl VectorFunction for SkeletonPart<'_> {
                 m.skeleton
                     .forward_velocities_of(&mut d.skeleton, q, v, self.bodies);
                 d.f_ext.iter_mut().for_each(|f| *f = Vector6::zeros());
-                for s in m.contacts.iter().filter(|s| self.bodies.contains(&s.body)) {
-                    d.f_ext[s.body] += s.calc(&m.skeleton, &d.skeleton).wrench();
+                let mut weighted = T::zero();
+                for (k, s) in m.contacts.iter().enumerate() {
+                    if !self.bodies.contains(&s.body) {
+                        continue;
+                    }
+                    let cf = s.calc(&m.skeleton, &d.skeleton);
+                    if let Some(c) = self.spheres.get(k) {
+                        for (&ci, &fi) in c.iter().zip(cf.force.iter()) {
+                            if ci != 0.0 {
+                                weighted += fi * ci;
+                            }
+                        }
+                    }
+                    d.f_ext[s.body] += cf.wrench();
                 }
                 wk.tau.iter_mut().for_each(|t| *t = T::zero());
                 for l in &m.limits {
@@ -350,7 +380,7 @@ impl VectorFunction for SkeletonPart<'_> {
                 let tau_id =
                     m.skeleton
                         .inverse_dynamics_of(&mut d.skeleton, w, &d.f_ext, self.bodies);
-                let mut s = T::zero();
+                let mut s = weighted;
                 for ((&t, &lim), &l) in tau_id.iter().zip(&wk.tau).zip(self.lambda) {
                     s += (t - lim) * l;
                 }
@@ -396,6 +426,21 @@ impl VectorFunction for MassTimes<'_> {
     }
 }
 
+/// The contact outputs `y(q, v)` (for their Jacobian).
+struct OutputsPart<'a>(&'a MuscleDriven);
+
+impl VectorFunction for OutputsPart<'_> {
+    fn n_in(&self) -> usize {
+        2 * self.0.model.nv()
+    }
+    fn n_out(&self) -> usize {
+        self.0.n_outputs()
+    }
+    fn eval<T: Real>(&self, z: &[T], out: &mut [T]) {
+        self.0.outputs(z, &[], &[], out);
+    }
+}
+
 fn seed(v: f64, slot1: Option<usize>, slot2: Option<usize>) -> HD {
     let mut x = HD::from_re(v);
     if let Some(k) = slot1 {
@@ -408,19 +453,20 @@ fn seed(v: f64, slot1: Option<usize>, slot2: Option<usize>) -> HD {
 }
 
 impl MuscleDriven {
-    /// See the module docs. `w = [λ (nv) | μ (compliant muscles)]`.
+    /// See the module docs. `w = [λ (nv) | μ (compliant muscles)]`, `c` the output weights
+    /// (empty: none).
     pub(super) fn add_structured_hessian(
         &self,
         x: &[f64],
         u: &[f64],
         w: &[f64],
-        h: &mut [f64],
-        ld: usize,
+        c: &[f64],
+        out: HessianOut<'_>,
     ) {
         scratch::with(
             self.owner,
             || HessWork::new(self),
-            |hw| self.structured_hessian(hw, x, u, w, h, ld),
+            |hw| self.structured_hessian(hw, x, u, (w, c), out),
         )
     }
 
@@ -429,12 +475,38 @@ impl MuscleDriven {
         hw: &mut HessWork,
         x: &[f64],
         u: &[f64],
-        w: &[f64],
-        h: &mut [f64],
-        ld: usize,
+        (w, c): (&[f64], &[f64]),
+        out: HessianOut<'_>,
     ) {
+        let HessianOut {
+            h,
+            ld,
+            output_jacobian,
+        } = out;
         let m = &*self.model;
         let (nq, nm, na) = (m.nq(), m.nm(), m.actuators.len());
+        // Output weights per sphere, and the outputs' Jacobian over (q, v).
+        hw.sw.iter_mut().for_each(|s| *s = [0.0; 3]);
+        if !c.is_empty() {
+            for (g, cg) in self.groups.iter().zip(c.chunks(3)) {
+                for &s in &g.spheres {
+                    for (a, &b) in hw.sw[s].iter_mut().zip(cg) {
+                        *a += b;
+                    }
+                }
+            }
+            let ny = self.n_outputs();
+            let (yv, yj) = (&mut hw.yv[..ny], &mut hw.yj[..ny * 2 * nq]);
+            hw.ad.jacobian(&OutputsPart(self), &x[..2 * nq], yv, yj);
+            for (row, src) in output_jacobian[..ny * ld]
+                .chunks_mut(ld)
+                .zip(yj.chunks(2 * nq))
+            {
+                row.iter_mut().for_each(|v| *v = 0.0);
+                row[..2 * nq].copy_from_slice(src);
+            }
+        }
+        let spheres = if c.is_empty() { &[][..] } else { &hw.sw[..] };
         let nx = self.nx();
         let (lambda, mu) = w.split_at(nq);
         let col_w = nx + nm + na;
@@ -450,6 +522,7 @@ impl MuscleDriven {
                 lambda,
                 w: w_acc,
                 bodies: &pass.bodies,
+                spheres,
             };
             let slot = |e: &[usize], k: usize| e.iter().position(|&i| i == k);
             for (k, zk) in hw.zh.iter_mut().enumerate() {

@@ -372,10 +372,10 @@ impl PhaseDynamics for MuscleDriven {
         u: &[f64],
         _p: &[f64],
         w: &[f64],
-        h: &mut [f64],
-        ld: usize,
+        c: &[f64],
+        out: crate::ocp::HessianOut<'_>,
     ) {
-        self.add_structured_hessian(x, u, w, h, ld);
+        self.add_structured_hessian(x, u, w, c, out);
     }
     fn n_outputs(&self) -> usize {
         3 * self.groups.len()
