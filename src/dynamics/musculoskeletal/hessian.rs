@@ -673,8 +673,7 @@ impl MuscleDriven {
         for &i in &pass.muscles {
             hw.tmp[i] = m.path_length_and_speed(sk, i, &hw.qh, &hw.vh);
         }
-        m.skeleton
-            .forward_velocities_of(sk, &hw.qh, &hw.lh, &pass.bodies);
+        m.skeleton.velocities_of(sk, &hw.lh, &pass.bodies);
         let diagonal = pass.e1 == pass.e2;
         for &i in &pass.muscles {
             let (_, sl) = m.path_length_and_speed(sk, i, &hw.qh, &hw.lh);

@@ -61,6 +61,22 @@ impl Skeleton {
         }
     }
 
+    /// Body twists at generalised velocity `v` for `bodies` (listed as for
+    /// [`Self::forward_velocities_of`]), reusing the poses and motion subspaces already in `d`
+    /// from a pass at the same `q`. Joint biases keep the values of that pass.
+    pub fn velocities_of<T: Real>(&self, d: &mut SkeletonData<T>, v: &[T], bodies: &[usize]) {
+        for &i in bodies {
+            let n = &self.nodes[i];
+            let (vs, nv) = (n.v_start, n.joint.nv());
+            let mut v_j = Vector6::zeros();
+            for (sk, &vk) in d.s[vs..vs + nv].iter().zip(&v[vs..vs + nv]) {
+                v_j += scale6(sk, vk);
+            }
+            d.v_j[i] = v_j;
+            d.v[i] = d.x_parent[i].motion_to_child(&d.v[n.parent]) + v_j;
+        }
+    }
+
     fn joints_pass<T: Real>(&self, d: &mut SkeletonData<T>, q: &[T], v: &[T], with_v: bool) {
         assert!(
             q.len() == self.nq && v.len() == self.nv,

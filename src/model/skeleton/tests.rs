@@ -388,3 +388,29 @@ fn custom_joint_equals_equivalent_chain_of_simple_joints() {
         assert!((pa.r - pb.r).norm() < 1e-14 && (pa.p - pb.p).norm() < 1e-14);
     }
 }
+
+/// A velocity-only pass after a full pass at the same `q` gives the twists a full pass at the
+/// new velocity gives, on every joint type and on the 3D body, for a subtree's bodies.
+#[test]
+fn velocity_only_pass_equals_full_pass() {
+    let mut rng = Rng::new(41);
+    for s in [
+        joint_zoo(true),
+        joint_zoo(false),
+        full_body_23dof(),
+        planar_gait_10dof(),
+    ] {
+        let q = random_q(&s, &mut rng);
+        let (v, w) = (rng.vec(s.nv, 2.0), rng.vec(s.nv, 2.0));
+        let last = s.nodes.len() - 1;
+        let bodies = s.with_ancestors([last]);
+        let (mut a, mut b) = (s.create_data(), s.create_data());
+        s.forward_velocities(&mut a, &q, &v);
+        s.velocities_of(&mut a, &w, &bodies);
+        s.forward_velocities(&mut b, &q, &w);
+        for &i in &bodies {
+            let e = (a.v[i] - b.v[i]).amax();
+            assert!(e < 1e-12, "body {i}: twist differs by {e:e}");
+        }
+    }
+}
