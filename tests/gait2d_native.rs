@@ -157,3 +157,51 @@ fn native_gait_prediction_converges_and_walks() {
     assert!((speed - 1.2).abs() < 1e-3, "average speed {speed}");
     std::fs::remove_dir_all(out).ok();
 }
+
+/// SIGTERM (what a batch scheduler sends before it kills a job) stops the solve as Ctrl-C does:
+/// after the current iteration, exit code 3, with the summary, solution, iteration history and
+/// Ipopt's log written from the best iterate.
+#[test]
+fn sigterm_stops_the_solve_and_keeps_the_best_iterate() {
+    use std::io::{BufRead, BufReader, Read};
+    if common::shared::shared("opensim/example2DWalking").is_none() {
+        return;
+    }
+    let out = std::env::temp_dir().join(format!("sinew-sigterm-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_sinew"))
+        .args(["solve", "problems/gait2d/predict.toml", "--out"])
+        .arg(&out)
+        .current_dir(root())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("run sinew");
+    let mut err = BufReader::new(child.stderr.take().unwrap());
+    let mut log = String::new();
+    // The first iteration row of the progress table (the solve needs ~100 more).
+    loop {
+        let mut line = String::new();
+        assert!(err.read_line(&mut line).unwrap() > 0, "no progress:\n{log}");
+        log.push_str(&line);
+        let first = line.split_whitespace().next();
+        if first
+            .and_then(|w| w.parse::<usize>().ok())
+            .is_some_and(|k| k >= 1)
+        {
+            break;
+        }
+    }
+    let pid = child.id().to_string();
+    let k = Command::new("kill").args(["-TERM", &pid]).status().unwrap();
+    assert!(k.success(), "kill -TERM {pid}");
+    err.read_to_string(&mut log).unwrap();
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(3), "{log}");
+    assert!(log.contains("stopping after this iteration"), "{log}");
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(summary.contains("\"UserStop\""), "{summary}");
+    for f in ["solution.sto", "grf.sto", "iterations.csv", "solver.log"] {
+        assert!(out.join(f).is_file(), "{f} missing after SIGTERM:\n{log}");
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}

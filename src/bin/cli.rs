@@ -483,12 +483,13 @@ fn default_run_dir(name: &str) -> PathBuf {
     PathBuf::from("runs").join(format!("{name}-{}", stamp.trim_end_matches('Z')))
 }
 
-/// Announce a solve and install the Ctrl-C handler that stops it cleanly.
+/// Announce a solve and install the handler that stops it cleanly on Ctrl-C, SIGTERM or
+/// SIGHUP.
 fn start(file: &Path, name: &str, out: &Path) -> StopFlag {
     let stop = StopFlag::new();
     let handler_flag = stop.clone();
     let _ = ctrlc::set_handler(move || {
-        eprintln!("\nsinew: stopping after this iteration (Ctrl-C); results will be written");
+        eprintln!("\nsinew: stopping after this iteration (interrupted); results will be written");
         handler_flag.raise();
     });
     eprintln!(
