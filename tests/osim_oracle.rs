@@ -211,6 +211,67 @@ fn muscles(m: &Model, tag: &str) {
     assert!(ok, "{tag}: muscle outputs exceed tolerance");
 }
 
+/// Bhargava et al. (2004) smoothed metabolic rates against OpenSim's
+/// `Bhargava2004SmoothedMuscleMetabolics` (use_smoothing, both shortening-heat forms) at the
+/// sampled states with random excitations (tests/oracle/metabolics_oracle.py): per muscle and
+/// the whole-body total with the basal rate, 1e-6 relative with a 1e-6 W floor.
+fn metabolics(m: &Model, tag: &str) {
+    use sinew::model::muscle::metabolics::Bhargava2004;
+    let s = states(m, tag);
+    let (nq, nm) = (m.nq(), m.nm());
+    let t = Table::read(&format!("{tag}_metabolics.csv"));
+    let mut dd = m.create_data::<num_dual::Dual64>();
+    let (mut len, mut r) = (vec![0.0; nm], vec![0.0; nm * nq]);
+    let mut worst = Worst::default();
+    let mut ok = true;
+    let mut nonzero = 0;
+    for (variant, force_dependent) in [("default", false), ("force_dependent", true)] {
+        let mut met = Bhargava2004::new(m.muscles.muscles.iter().map(|mu| &mu.params));
+        met.force_dependent_shortening = force_dependent;
+        for (k, q) in s.q.iter().enumerate() {
+            m.moment_arms(&mut dd, q, &mut len, &mut r);
+            let mut total = met.basal_rate(m.skeleton.total_mass());
+            for (i, mu) in m.muscles.muscles.iter().enumerate() {
+                let vmt: f64 = -(0..nq).map(|j| r[i * nq + j] * s.u[k][j]).sum::<f64>();
+                let a = s.t.rows[k][s.t.col(&format!("a:{}", mu.name()))];
+                let ft = s.t.rows[k][s.t.col(&format!("ft:{}", mu.name()))];
+                let e = t.rows[k][t.col(&format!("e:{}", mu.name()))];
+                let o = match mu.params.tendon {
+                    TendonModel::Rigid => mu.rigid(a, len[i], vmt),
+                    _ => mu.tendon_force_explicit(a, ft, len[i], vmt).0,
+                };
+                let rate = met.rates(i, e, &o, mu.params.max_isometric_force).total;
+                total += rate;
+                let want = t.rows[k][t.col(&format!("{variant}|{}", mu.name()))];
+                nonzero += usize::from(want.abs() > 1.0);
+                ok &= worst.check(rate, want, 1e-6, 1e-6, || {
+                    format!("{variant} {} state {k}", mu.name())
+                });
+            }
+            let want = t.rows[k][t.col(&format!("{variant}|total"))];
+            ok &= worst.check(total, want, 1e-6, 1e-6, || {
+                format!("{variant} total state {k}")
+            });
+        }
+    }
+    println!(
+        "{tag} worst metabolic rate: abs {:.3e} W, rel {:.3e} at {}",
+        worst.abs, worst.rel, worst.at
+    );
+    assert!(
+        nonzero > 100,
+        "the fixture exercises too few active muscles ({nonzero})"
+    );
+    assert!(ok, "{tag}: metabolic rates exceed tolerance");
+}
+
+#[test]
+fn gait2d_metabolic_rates_match_opensim() {
+    if let Some(m) = model("gait2d", "opensim/example2DWalking/2D_gait.osim") {
+        metabolics(&m, "gait2d");
+    }
+}
+
 #[test]
 fn gait2d_geometry_and_dynamics_match_opensim() {
     if let Some(m) = model("gait2d", "opensim/example2DWalking/2D_gait.osim") {

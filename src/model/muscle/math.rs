@@ -47,3 +47,15 @@ pub fn asinh<T: Real>(x: T) -> T {
 pub fn re<T: Real>(x: T) -> f64 {
     num_dual::DualStruct::<T, f64>::re(&x)
 }
+
+/// Sine.
+#[inline]
+pub fn sin<T: Real>(x: T) -> T {
+    DualNum::sin(&x)
+}
+
+/// Cosine.
+#[inline]
+pub fn cos<T: Real>(x: T) -> T {
+    DualNum::cos(&x)
+}

@@ -23,6 +23,7 @@ pub mod effort;
 pub mod equilibrium;
 pub mod hill;
 pub(crate) mod math;
+pub mod metabolics;
 pub mod millard;
 pub mod params;
 pub mod path;
