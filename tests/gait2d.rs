@@ -163,6 +163,106 @@ fn structured_hessian_equals_whole_point_hyper_duals_compliant() {
     assert_same_hessians(a, b);
 }
 
+/// The prediction (free final time) with the whole-body metabolic rate as two extra goals:
+/// its integral per kilogram, and its time average. `force_dependent` switches the
+/// shortening-heat form.
+fn metabolic_prediction(
+    m: Arc<Model>,
+    intervals: usize,
+    structured_hessian: bool,
+    force_dependent: bool,
+) -> Collocation<MuscleDriven, sinew::ocp::NoTerms> {
+    use sinew::model::muscle::metabolics::Bhargava2004;
+    use sinew::ocp::{Bounds, Goal};
+    let mass = m.skeleton.total_mass();
+    let mut met = Bhargava2004::new(m.muscles.muscles.iter().map(|mu| &mu.params));
+    met.force_dependent_shortening = force_dependent;
+    let dynamics = walking::dynamics(m, &Feet::gait2d())
+        .unwrap()
+        .with_metabolics(met)
+        .unwrap();
+    let rate = MuscleDriven::METABOLIC_RATE.to_string();
+    let opts = WalkingOptions::gait2d();
+    let phase = walking::prediction_phase(dynamics, 1.2, Bounds::new(0.4, 0.6), &opts)
+        .unwrap()
+        .goal(Goal::output_integral(0.3, vec![(rate.clone(), 1.0 / mass)]).named("metabolic"))
+        .goal(
+            Goal::output_integral(0.2, vec![(rate, 1.0 / mass)])
+                .divided_by_duration()
+                .named("average metabolic rate"),
+        );
+    let settings = CollocationSettings {
+        structured_hessian,
+        ..CollocationSettings::new(Scheme::HermiteSimpson, intervals)
+    };
+    let mut nlp = Collocation::new(Ocp::new(phase), settings).unwrap();
+    let dir = shared("opensim/example2DWalking").unwrap();
+    let coords = storage::read(&dir.join("referenceCoordinates.sto")).unwrap();
+    let reference = walking::filtered_reference(nlp.dynamics(), &coords, 6.0).unwrap();
+    nlp.set_guess_trajectory(&reference).unwrap();
+    nlp
+}
+
+/// Gradient, Jacobian and Hessian of the metabolic goals (free time: `T` enters the integral
+/// but not the average) against central differences.
+#[test]
+fn metabolic_goal_derivatives_match_finite_differences() {
+    let Some(m) = model() else { return };
+    let mut nlp = metabolic_prediction(m, 2, true, false);
+    let mut x = vec![0.0; nlp.num_variables()];
+    nlp.initial_guess(&mut x);
+    let mut seed = 5;
+    for v in x.iter_mut() {
+        *v += 0.01 * (lcg(&mut seed) - 0.5);
+    }
+    let names: Vec<String> = nlp.goal_values(&x).into_iter().map(|g| g.0).collect();
+    assert!(
+        names.contains(&"average metabolic rate".to_string()),
+        "{names:?}"
+    );
+    let goals = nlp.goal_values(&x);
+    let integral = goals.iter().find(|g| g.0 == "metabolic").unwrap().1;
+    let average = goals
+        .iter()
+        .find(|g| g.0 == "average metabolic rate")
+        .unwrap()
+        .1;
+    let l = nlp.layout();
+    let t = x[l.tf.unwrap()];
+    // Same integrand: weight 0.3 on ∫ vs 0.2 on ∫/T.
+    let ratio = (integral / 0.3) / (average / 0.2);
+    assert!(
+        (ratio - t).abs() < 1e-9 * t,
+        "∫ / average = {ratio}, T = {t}"
+    );
+    let rep = check_derivatives(&mut nlp, &x, 5).unwrap();
+    println!("{rep}");
+    assert!(rep.passed(1e-4), "{rep}");
+}
+
+/// The structured Hessian with the metabolic goals equals whole-point hyper-duals: rigid
+/// tendons with Bhargava's constant shortening heat, and compliant tendons (both state
+/// choices) with the force-dependent form.
+#[test]
+fn structured_hessian_equals_whole_point_hyper_duals_metabolic() {
+    let Some(m) = model() else { return };
+    let a = metabolic_prediction(m.clone(), 3, true, false);
+    let b = metabolic_prediction(m.clone(), 3, false, false);
+    assert_same_hessians(a, b);
+    let mut m = (*m).clone();
+    for (i, mus) in m.muscles.muscles.iter_mut().enumerate() {
+        mus.params.tendon = [
+            TendonModel::CompliantTendonForce,
+            TendonModel::CompliantFiberLength,
+            TendonModel::Rigid,
+        ][i % 3];
+    }
+    let m = Arc::new(m);
+    let a = metabolic_prediction(m.clone(), 3, true, true);
+    let b = metabolic_prediction(m, 3, false, true);
+    assert_same_hessians(a, b);
+}
+
 /// Every entry of the structured Hessian `a` equals the whole-point one `b` to 1e-9 relative,
 /// at a perturbed guess with random multipliers.
 fn assert_same_hessians(

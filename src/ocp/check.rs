@@ -1,7 +1,9 @@
 //! Resolution of a [`Phase`] into its checked form: names → indices, weights folded in,
 //! dimensions and bounds verified. Transcriptions read only [`CheckedPhase`].
 
-use super::terms::{EffortTerm, EndVar, EndpointTerm, LinearExpr, LinearRow, TrackingTerm};
+use super::terms::{
+    EffortTerm, EndVar, EndpointTerm, IntegralTerm, LinearExpr, LinearRow, TrackingTerm,
+};
 use super::{Bounds, Constraint, Exponent, GoalKind, OcpError, Pair, Phase, PhaseDynamics};
 use super::{PhaseTerms, Variable};
 use crate::trajectory::Trajectory;
@@ -31,6 +33,8 @@ pub struct CheckedPhase {
     pub effort: Vec<EffortTerm>,
     /// Tracking integrands.
     pub tracking: Vec<TrackingTerm>,
+    /// Output integrands.
+    pub integrals: Vec<IntegralTerm>,
     /// Endpoint goals.
     pub endpoint: Vec<EndpointTerm>,
     /// Goal index of each user integrand.
@@ -45,6 +49,10 @@ impl CheckedPhase {
     /// Whether either phase time is a decision variable.
     pub fn free_time(&self) -> bool {
         !self.initial_time.is_fixed() || !self.final_time.is_fixed()
+    }
+    /// Whether any goal reads the model outputs ([`super::PhaseDynamics::outputs`]).
+    pub fn uses_outputs(&self) -> bool {
+        self.tracking.iter().any(|t| t.outputs) || !self.integrals.is_empty()
     }
 }
 
@@ -125,6 +133,7 @@ pub fn check_phase<D: PhaseDynamics, U: PhaseTerms>(
         goal_names: Vec::new(),
         effort: Vec::new(),
         tracking: Vec::new(),
+        integrals: Vec::new(),
         endpoint: Vec::new(),
         user_integrand_goals: Vec::new(),
         mayer_goal: None,
@@ -240,6 +249,29 @@ fn resolve_goal(ctx: &Ctx, c: &mut CheckedPhase, g: &super::Goal) -> Result<(), 
             }
             c.tracking
                 .push(output_tracking(ctx, goal, w, reference, outputs).map_err(bad)?);
+        }
+        GoalKind::OutputIntegral {
+            outputs,
+            divide_by_duration,
+        } => {
+            let mut out = Vec::new();
+            for (name, ck) in outputs {
+                let k = ctx.outputs.iter().position(|o| o == name).ok_or_else(|| {
+                    bad(format!(
+                        "unknown model output '{name}' (outputs: {})",
+                        ctx.outputs.join(", ")
+                    ))
+                })?;
+                out.push((k, w * ck));
+            }
+            if out.is_empty() {
+                return Err(bad("no outputs given".into()));
+            }
+            c.integrals.push(IntegralTerm {
+                goal,
+                outputs: out,
+                per_duration: *divide_by_duration,
+            });
         }
         GoalKind::FinalTime => c.endpoint.push(EndpointTerm {
             goal,

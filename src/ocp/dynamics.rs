@@ -61,6 +61,13 @@ pub trait PhaseDynamics: Send + Sync {
     }
     /// Outputs `y(x, u, p)` into `out` (len `n_outputs`).
     fn outputs<T: Real>(&self, _x: &[T], _u: &[T], _p: &[T], _out: &mut [T]) {}
+    /// Declare the structure of output `k`'s Hessian over `ζ = (x, u, p)`: push every pair
+    /// `(a, b)` of local inputs that may be nonzero and return true, or return false to leave
+    /// it to probing. For outputs built from piecewise or saturating functions, whose second
+    /// derivatives vanish at some points, probing can miss entries.
+    fn output_hessian_pairs(&self, _k: usize, _pairs: &mut Vec<(usize, usize)>) -> bool {
+        false
+    }
     /// `ẋ = f(x, u, p)` into `xdot` (len `nx`).
     fn xdot<T: Real>(&self, x: &[T], u: &[T], p: &[T], xdot: &mut [T]);
     /// Implicit residuals `F(x, ẋ, u, p)` into `r` (len `n_residual`).

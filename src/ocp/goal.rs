@@ -10,6 +10,10 @@
 //!   range must be fixed);
 //! * [`GoalKind::OutputTracking`]: `w ∫ Σ_k c_k (y_k − r_k(t))² dt` for model outputs `y`
 //!   (contact-force tracking: GRF of a foot's spheres vs measured GRF columns);
+//! * [`GoalKind::OutputIntegral`]: `w ∫ Σ_k c_k y_k dt` over model outputs (Moco's
+//!   `MocoOutputGoal`, e.g. the whole-body metabolic rate), or its time average
+//!   `w/(t_f − t_0) ∫ Σ_k c_k y_k dt` — with an average-speed constraint `Δq = v̄ (t_f − t_0)`
+//!   that is the integral per unit distance times `v̄`, exactly at every feasible point;
 //! * [`GoalKind::FinalTime`]: `w t_f`;
 //! * [`GoalKind::Periodicity`]: `w Σ (v_i(t_0) − s v_j(t_f))²` over pairs of states or
 //!   controls (`i → j`, sign `s`; left/right symmetry maps `hip_r` to `hip_l`).
@@ -88,6 +92,13 @@ pub enum GoalKind {
         /// `(output name, reference column label, weight c_k)`.
         outputs: Vec<(String, String, f64)>,
     },
+    /// `∫ Σ_k c_k y_k(x, u) dt` over named model outputs, or its average over the phase.
+    OutputIntegral {
+        /// `(output name, c_k)`.
+        outputs: Vec<(String, f64)>,
+        /// Divide by the duration `t_f − t_0` (the time average).
+        divide_by_duration: bool,
+    },
     /// `t_f`.
     FinalTime,
     /// `Σ (v_i(t_0) − s v_j(t_f))²`.
@@ -143,6 +154,27 @@ impl Goal {
             weight,
             kind: GoalKind::OutputTracking { reference, outputs },
         }
+    }
+    /// `w ∫ Σ_k c_k y_k dt` over `(output, c_k)` pairs.
+    pub fn output_integral(weight: f64, outputs: Vec<(String, f64)>) -> Self {
+        Self {
+            name: "output".into(),
+            weight,
+            kind: GoalKind::OutputIntegral {
+                outputs,
+                divide_by_duration: false,
+            },
+        }
+    }
+    /// An output integral divided by the phase duration (no effect on other goals).
+    pub fn divided_by_duration(mut self) -> Self {
+        if let GoalKind::OutputIntegral {
+            divide_by_duration, ..
+        } = &mut self.kind
+        {
+            *divide_by_duration = true;
+        }
+        self
     }
     /// `w t_f`.
     pub fn final_time(weight: f64) -> Self {

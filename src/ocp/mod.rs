@@ -26,7 +26,9 @@ pub use check::{check_phase, CheckedPhase};
 pub use dynamics::{Explicit, HessianOut, LeastSquares, NoTerms, PhaseDynamics, PhaseTerms};
 pub use goal::{Constraint, Exponent, Goal, GoalKind, Pair};
 pub use phase::Phase;
-pub use terms::{EffortTerm, EndVar, EndpointTerm, LinearExpr, LinearRow, TrackingTerm};
+pub use terms::{
+    EffortTerm, EndVar, EndpointTerm, IntegralTerm, LinearExpr, LinearRow, TrackingTerm,
+};
 
 /// Why a problem is not well posed. Messages name the phase and the offending item.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]

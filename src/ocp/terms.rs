@@ -55,6 +55,17 @@ pub struct TrackingTerm {
     pub reference: Trajectory,
 }
 
+/// A resolved output integrand `Σ_k c_k y_k` with the goal weight folded into `c_k`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IntegralTerm {
+    /// Index of the goal in the reported list.
+    pub goal: usize,
+    /// `(output index, weight·c_k)`.
+    pub outputs: Vec<(usize, f64)>,
+    /// The integral is divided by the duration (its quadrature weights lose the factor `T`).
+    pub per_duration: bool,
+}
+
 /// A resolved endpoint goal: `weight · (linear + Σ square²)`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct EndpointTerm {

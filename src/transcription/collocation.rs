@@ -179,8 +179,11 @@ pub struct Collocation<D, U> {
     pub(super) ws: Workspace,
     /// Nonzeros inside each point block.
     pub(super) pattern: PointPattern,
-    /// Goal index of each integrand output (effort, tracking, user).
+    /// Goal index of each integrand output (effort, tracking, output integrals, user).
     pub(super) slots: Vec<usize>,
+    /// Per slot: the goal is divided by the duration, so its quadrature weights are `q_j`
+    /// rather than `T q_j` (and it does not depend on `T` directly).
+    pub(super) per_duration: Vec<bool>,
 }
 
 impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
@@ -227,14 +230,22 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             pattern: PointPattern::dense(0, 0, false),
             ws: Workspace::default(),
             slots: Vec::new(),
+            per_duration: Vec::new(),
         };
         let ph = &me.phase;
         let e = ph.effort.iter().map(|t| t.goal);
         let t = ph.tracking.iter().map(|t| t.goal);
+        let o = ph.integrals.iter().map(|t| t.goal);
         me.slots = e
             .chain(t)
+            .chain(o)
             .chain(ph.user_integrand_goals.iter().copied())
             .collect();
+        let n_before = ph.effort.len() + ph.tracking.len();
+        me.per_duration = vec![false; me.slots.len()];
+        for (k, t) in ph.integrals.iter().enumerate() {
+            me.per_duration[n_before + k] = t.per_duration;
+        }
         me.sample_references();
         me.guess = me.bounds_guess();
         me.size_workspace();

@@ -22,7 +22,10 @@
 //! `φ_y = Σ_k w_k Σ_i c_ki (y_i − r_ki)²`, also `Σ_i (∂φ_y/∂y_i) ∇²y_i` and the Jacobian
 //! `J = ∂y/∂ζ`, from which the Gauss–Newton part `Jᵀ (∂²φ_y/∂y²) J` (diagonal middle)
 //! follows here. (Tracking goals need a fixed time range, checked in [`crate::ocp`], so the
-//! output terms never meet the duration.)
+//! tracking terms never meet the duration.) Output integrals `Σ_k c_k y_k` are linear in `y`:
+//! they add to `∂φ_y/∂y` only, and with a free time range (weight `σ T q_j`) their
+//! `(T, ζ)` block `σ q_j Σ_k c_k ∂y_k/∂ζ` comes from the same Jacobian. An integral divided
+//! by the duration has weight `σ q_j`, free of `T`.
 
 use super::assemble::{columns, time_cols};
 use super::collocation::{ThreadWorkspace, Workspace};
@@ -33,10 +36,12 @@ use crate::nlp::{EvalError, EvalResult};
 use crate::ocp::{PhaseDynamics, PhaseTerms};
 use crate::scalar::Real;
 
-/// `∂φ_y/∂y` and the diagonal of `∂²φ_y/∂y²` of the output-tracking terms at one point.
+/// `∂φ_y/∂y` and the diagonal of `∂²φ_y/∂y²` of the output terms at one point, and
+/// `∂²φ_y/∂y∂T` (output integrals under a free time range).
 struct OutputWeights {
     grad: [f64; MAX_OUTPUTS],
     curv: [f64; MAX_OUTPUTS],
+    time: [f64; MAX_OUTPUTS],
 }
 
 /// The Mayer term as a one-output function of `(x_N, p)`.
@@ -118,8 +123,13 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             self.gather(x, j, &mut ws.zeta);
             self.point_fn(j, Outputs::Goals)
                 .eval(&ws.zeta[..nzeta], &mut ws.gv[..ng]);
-            let w = (tf - t0) * self.stencil.points[j].quad;
+            let q = self.stencil.points[j].quad;
             for (k, &slot) in self.slots.iter().enumerate() {
+                let w = if self.per_duration[k] {
+                    q
+                } else {
+                    (tf - t0) * q
+                };
                 ws.goals[slot] += w * ws.scale[k] * ws.gv[k];
             }
         }
@@ -256,23 +266,40 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         Ok(())
     }
 
-    /// Derivatives of point `j`'s output-tracking terms `φ_y = Σ_k w_k Σ_i c_ki (y_i − r_ki)²`
-    /// in the outputs `y`, at the goal slots' weights `w` (constant: the time is fixed).
-    fn output_weights(&self, j: usize, y: &[f64], w: &[f64]) -> OutputWeights {
+    /// Derivatives of point `j`'s output terms in the outputs `y`: tracking
+    /// `Σ_k w_k Σ_i c_ki (y_i − r_ki)²` (constant weights: the time is fixed) and integrals
+    /// `Σ_k (wa_k + wb_k T) Σ_i c_ki y_i`, at the goal slots' weights `(wa, wb)`.
+    fn output_weights(
+        &self,
+        j: usize,
+        y: &[f64],
+        (wa, wb): (&[f64], &[f64]),
+        dur: f64,
+    ) -> OutputWeights {
         let refs = &self.refs[j * self.n_ref..(j + 1) * self.n_ref];
         let mut o = OutputWeights {
             grad: [0.0; MAX_OUTPUTS],
             curv: [0.0; MAX_OUTPUTS],
+            time: [0.0; MAX_OUTPUTS],
         };
+        let slot0 = self.dims.m_con + self.phase.effort.len();
         let mut r = 0;
         for (k, g) in self.phase.tracking.iter().enumerate() {
-            let w = w[self.dims.m_con + self.phase.effort.len() + k];
+            let w = wa[slot0 + k];
             for &(i, _, c) in &g.states {
                 if g.outputs {
                     o.grad[i] += w * 2.0 * c * (y[i] - refs[r]);
                     o.curv[i] += w * 2.0 * c;
                 }
                 r += 1;
+            }
+        }
+        let slot0 = slot0 + self.phase.tracking.len();
+        for (k, g) in self.phase.integrals.iter().enumerate() {
+            let (a, b) = (wa[slot0 + k], wb[slot0 + k]);
+            for &(i, c) in &g.outputs {
+                o.grad[i] += (a + b * dur) * c;
+                o.time[i] += b * c;
             }
         }
         o
@@ -308,7 +335,11 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             (sigma * dur * q, 0.0)
         };
         for (k, &sc) in scale[..d.ng].iter().enumerate() {
-            (t.wa[d.m_con + k], t.wb[d.m_con + k]) = (ga * sc, gb * sc);
+            (t.wa[d.m_con + k], t.wb[d.m_con + k]) = if self.per_duration[k] {
+                (sigma * q * sc, 0.0)
+            } else {
+                (ga * sc, gb * sc)
+            };
         }
         self.gather(x, j, &mut t.zeta);
         t.zeta[nzeta] = dur;
@@ -324,7 +355,7 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             // The passes take the model outputs as constants; their curvature comes from the
             // dynamics below.
             let ny = self.dynamics.n_outputs();
-            let tracks_outputs = self.phase.tracking.iter().any(|g| g.outputs);
+            let tracks_outputs = self.phase.uses_outputs();
             if tracks_outputs {
                 self.dynamics.outputs(x, u, p, &mut t.y[..ny]);
             }
@@ -335,7 +366,7 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             };
             let blocks = Some(&self.pattern.rest[..]);
             t.ad.weighted_hessian_blocks(&rest, z, (wa, wb), free, blocks, h);
-            let ot = tracks_outputs.then(|| self.output_weights(j, &t.y[..ny], wa));
+            let ot = tracks_outputs.then(|| self.output_weights(j, &t.y[..ny], (wa, wb), dur));
             let c = ot.as_ref().map_or(&[][..], |o| &o.grad[..ny]);
             if t.yjac.len() < ny * n {
                 t.yjac.resize(ny * n, 0.0);
@@ -349,8 +380,16 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             self.dynamics
                 .add_residual_hessian(x, u, p, &wa[d.nx..d.nx + nr], c, out);
             if let Some(o) = ot {
-                // Gauss–Newton part Jᵀ (∇²_y φ) J (∇²_y φ is diagonal).
                 let jy = &t.yjac[..ny * n];
+                // (T, ζ) block of the output integrals under a free time range.
+                for i in (0..ny).filter(|&i| free && o.time[i] != 0.0) {
+                    for a in 0..nzeta {
+                        let v = o.time[i] * jy[i * n + a];
+                        h[nzeta * n + a] += v;
+                        h[a * n + nzeta] += v;
+                    }
+                }
+                // Gauss–Newton part Jᵀ (∇²_y φ) J (∇²_y φ is diagonal).
                 for i in (0..ny).filter(|&i| o.curv[i] != 0.0) {
                     let row = &jy[i * n..(i + 1) * n];
                     for a in (0..nzeta).filter(|&a| row[a] != 0.0) {
@@ -454,10 +493,24 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
                 &mut ws.gj[..ng * nzeta],
             );
             let q = self.stencil.points[j].quad;
-            dt += q * (0..ng).map(|k| ws.scale[k] * ws.gv[k]).sum::<f64>();
+            let timed = |k: &usize| !self.per_duration[*k];
+            dt += q
+                * (0..ng)
+                    .filter(timed)
+                    .map(|k| ws.scale[k] * ws.gv[k])
+                    .sum::<f64>();
+            let w = |k: usize| {
+                if self.per_duration[k] {
+                    q
+                } else {
+                    (tf - t0) * q
+                }
+            };
             for a in 0..nzeta {
-                let s: f64 = (0..ng).map(|k| ws.scale[k] * ws.gj[k * nzeta + a]).sum();
-                grad[self.layout.col(j, a)] += (tf - t0) * q * s;
+                let s: f64 = (0..ng)
+                    .map(|k| w(k) * ws.scale[k] * ws.gj[k * nzeta + a])
+                    .sum();
+                grad[self.layout.col(j, a)] += s;
             }
         }
         for (c, sign) in time_cols(&self.layout) {

@@ -122,7 +122,7 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         let nt = nzeta + usize::from(free);
         let (mut jmask, mut hmask) = (vec![false; d.m_con * nzeta], vec![false; nt * nt]);
         let (mut rmask, mut omask) = (vec![false; nt * nt], vec![false; nt * nt]);
-        let tracks_outputs = self.phase.tracking.iter().any(|t| t.outputs);
+        let tracks_outputs = self.phase.uses_outputs();
         let ny = self.dynamics.n_outputs();
         let mut y = vec![0.0; ny];
         let nr = self.phase.residual_names.len();
@@ -179,6 +179,29 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             probe(&rest, &|k| !residual(k), true, &mut omask);
         }
         self.ws = ws;
+        // Output curvature the dynamics declares (probing misses what saturates or is
+        // piecewise linear at the probe points); an integral with the duration couples `T`
+        // to everything its outputs read.
+        if tracks_outputs {
+            let timed = |k: usize| {
+                let direct = self.phase.integrals.iter().filter(|t| !t.per_duration);
+                direct.flat_map(|t| &t.outputs).any(|&(i, _)| i == k)
+            };
+            let mut pairs = Vec::new();
+            for k in 0..ny {
+                pairs.clear();
+                if !self.dynamics.output_hessian_pairs(k, &mut pairs) {
+                    continue;
+                }
+                for &(a, b) in &pairs {
+                    hmask[a * nt + b] = true;
+                    if free && timed(k) {
+                        hmask[nzeta * nt + a] = true;
+                        hmask[a * nt + nzeta] = true;
+                    }
+                }
+            }
+        }
         let hess = (0..nzeta)
             .flat_map(|a| (0..=a).map(move |b| (a, b)))
             .filter(|&(a, b)| hmask[a * nt + b])

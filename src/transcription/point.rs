@@ -6,14 +6,15 @@
 //! ```
 //!
 //! Integrands: one per effort goal `Σ c_j |u_j|^p`, one per tracking goal
-//! `Σ c_i (x_i − r_i(t_j))²` (reference values sampled once at the point's time), then the
-//! user's [`PhaseTerms::integrands`]. The point function allocates nothing.
+//! `Σ c_i (x_i − r_i(t_j))²` (reference values sampled once at the point's time), one per
+//! output integral `Σ c_k y_k`, then the user's [`PhaseTerms::integrands`]. The point
+//! function allocates nothing.
 
 use crate::ad::VectorFunction;
 use crate::ocp::{CheckedPhase, Exponent, PhaseDynamics, PhaseTerms};
 use crate::scalar::Real;
 
-/// Most model outputs an output-tracking goal may use.
+/// Most model outputs a goal may use.
 pub const MAX_OUTPUTS: usize = 32;
 
 /// Which outputs a point function produces.
@@ -51,7 +52,7 @@ impl PointDims {
             nu: phase.controls.len(),
             np: phase.parameters.len(),
             m_con: nx + phase.residual_names.len() + phase.path.len(),
-            ng: phase.effort.len() + phase.tracking.len() + n_user,
+            ng: phase.effort.len() + phase.tracking.len() + phase.integrals.len() + n_user,
         }
     }
 }
@@ -96,7 +97,7 @@ impl<D: PhaseDynamics, U: PhaseTerms> PointFn<'_, D, U> {
         }
         let mut y = [T::zero(); MAX_OUTPUTS];
         let ny = self.dynamics.n_outputs();
-        if self.phase.tracking.iter().any(|t| t.outputs) {
+        if self.phase.uses_outputs() {
             assert!(ny <= MAX_OUTPUTS, "at most {MAX_OUTPUTS} model outputs");
             match self.fixed_outputs {
                 Some(v) => y.iter_mut().zip(v).for_each(|(y, &v)| *y = T::c(v)),
@@ -111,6 +112,14 @@ impl<D: PhaseDynamics, U: PhaseTerms> PointFn<'_, D, U> {
                 let d = src[i] - T::c(self.refs[r]);
                 s += d * d * T::c(c);
                 r += 1;
+            }
+            g[k] = s;
+            k += 1;
+        }
+        for t in &self.phase.integrals {
+            let mut s = T::zero();
+            for &(i, c) in &t.outputs {
+                s += y[i] * T::c(c);
             }
             g[k] = s;
             k += 1;

@@ -297,7 +297,8 @@ impl HessWork {
         let (ng, nh) = p.coords.iter().fold((0, 0), |(g, h), c| {
             (g + 6 * c.len(), h + 12 * c.len() * c.len())
         });
-        let nl = 3 + 2 * p.coords.iter().map(Vec::len).max().unwrap_or(0);
+        // Widest local input list: the metabolic part of a compliant muscle, (a, e, s, ṡ, q_C, v_C).
+        let nl = 4 + 2 * p.coords.iter().map(Vec::len).max().unwrap_or(0);
         Self {
             ad: AdWorkspace::new(),
             data: m.create_data(),
@@ -434,10 +435,10 @@ impl VectorFunction for OutputsPart<'_> {
         2 * self.0.model.nv()
     }
     fn n_out(&self) -> usize {
-        self.0.n_outputs()
+        3 * self.0.groups.len()
     }
     fn eval<T: Real>(&self, z: &[T], out: &mut [T]) {
-        self.0.outputs(z, &[], &[], out);
+        self.0.contact_outputs(z, out);
     }
 }
 
@@ -487,22 +488,28 @@ impl MuscleDriven {
         let (nq, nm, na) = (m.nq(), m.nm(), m.actuators.len());
         // Output weights per sphere, and the outputs' Jacobian over (q, v).
         hw.sw.iter_mut().for_each(|s| *s = [0.0; 3]);
+        let nc = 3 * self.groups.len();
+        // Weight of the metabolic rate output (when attached and weighted).
+        let c_met = match (&self.metabolics, c.get(nc)) {
+            (Some(_), Some(&w)) => Some(w),
+            _ => None,
+        };
         if !c.is_empty() {
-            for (g, cg) in self.groups.iter().zip(c.chunks(3)) {
+            for (g, cg) in self.groups.iter().zip(c[..nc].chunks(3)) {
                 for &s in &g.spheres {
                     for (a, &b) in hw.sw[s].iter_mut().zip(cg) {
                         *a += b;
                     }
                 }
             }
-            let ny = self.n_outputs();
-            let (yv, yj) = (&mut hw.yv[..ny], &mut hw.yj[..ny * 2 * nq]);
+            let (yv, yj) = (&mut hw.yv[..nc], &mut hw.yj[..nc * 2 * nq]);
             hw.ad.jacobian(&OutputsPart(self), &x[..2 * nq], yv, yj);
-            for (row, src) in output_jacobian[..ny * ld]
+            let ny = self.n_outputs();
+            output_jacobian[..ny * ld].iter_mut().for_each(|v| *v = 0.0);
+            for (row, src) in output_jacobian[..nc * ld]
                 .chunks_mut(ld)
                 .zip(yj.chunks(2 * nq))
             {
-                row.iter_mut().for_each(|v| *v = 0.0);
                 row[..2 * nq].copy_from_slice(src);
             }
         }
@@ -633,8 +640,120 @@ impl MuscleDriven {
                     h[hw.idx[a] * ld + hw.idx[b]] += loc[a * nl + b];
                 }
             }
+            if let Some(cm) = c_met {
+                let row = &mut output_jacobian[nc * ld..(nc + 1) * ld];
+                self.metabolic_part(hw, i, k_compliant, x, u, cm, (h, ld), row);
+            }
             if compliant {
                 k_compliant += 1;
+            }
+        }
+    }
+
+    /// Muscle `i`'s metabolic rate `Ė_i(z)`, `z = (a, e, [s, ṡ], ℓ, ℓ̇)`: adds
+    /// `c ∇²Ė_i` (chain rule through the path's `ℓ, ℓ̇` from the path passes, as for the
+    /// muscle part) to `h` and `∂Ė_i/∂ζ` to `row` (the metabolic output's Jacobian row).
+    #[allow(clippy::too_many_arguments)]
+    fn metabolic_part(
+        &self,
+        hw: &mut HessWork,
+        i: usize,
+        k_compliant: usize,
+        x: &[f64],
+        u: &[f64],
+        c: f64,
+        (h, ld): (&mut [f64], usize),
+        row: &mut [f64],
+    ) {
+        let m = &*self.model;
+        let met = self.metabolics.as_ref().expect("metabolics attached");
+        let (nq, nm, na) = (m.nq(), m.nm(), m.actuators.len());
+        let mus = &m.muscles.muscles[i];
+        let compliant = mus.params.tendon != TendonModel::Rigid;
+        let ns = if compliant { 4 } else { 2 };
+        let cc = &self.plan.coords[i];
+        let np = 2 * cc.len();
+        let (nl, nz) = (ns + np, ns + 2);
+        let nx = self.nx();
+        hw.idx[0] = 2 * nq + i;
+        hw.idx[1] = nx + i;
+        if compliant {
+            hw.idx[2] = 2 * nq + nm + k_compliant;
+            hw.idx[3] = nx + nm + na + nq + k_compliant;
+        }
+        for (t, &k) in cc.iter().enumerate() {
+            hw.idx[ns + t] = k;
+            hw.idx[ns + cc.len() + t] = nq + k;
+        }
+        let y = hw.yval[i];
+        let mut z = [HD::from_re(0.0); 6];
+        z[0] = seed(x[2 * nq + i], Some(0), Some(0));
+        z[1] = seed(u[i], Some(1), Some(1));
+        if compliant {
+            z[2] = seed(x[2 * nq + nm + k_compliant], Some(2), Some(2));
+            z[3] = seed(u[nm + na + nq + k_compliant], Some(3), Some(3));
+        }
+        for k in 0..2 {
+            z[ns + k] = seed(y[k], Some(ns + k), Some(ns + k));
+        }
+        let (l, ld_) = (z[ns], z[ns + 1]);
+        let o = match mus.params.tendon {
+            TendonModel::Rigid => mus.rigid(z[0], l, ld_),
+            TendonModel::CompliantTendonForce => {
+                mus.tendon_force_implicit(z[0], z[2], z[3], l, ld_).0
+            }
+            TendonModel::CompliantFiberLength => {
+                mus.fiber_length_implicit(z[0], z[2], z[3], l, ld_).0
+            }
+        };
+        let g = met.rates(i, z[1], &o, mus.params.max_isometric_force).total;
+        let gz: SVector<f64, H> = g.eps1.unwrap_generic(Const::<H>, U1);
+        let gzz: SMatrix<f64, H, H> = g.eps1eps2.unwrap_generic(Const::<H>, Const::<H>);
+        let (og, oh) = self.plan.offsets[i];
+        let jac = &mut hw.jac[..nz * nl];
+        jac.iter_mut().for_each(|v| *v = 0.0);
+        for k in 0..ns {
+            jac[k * nl + k] = 1.0;
+        }
+        for k in 0..2 {
+            for t in 0..np {
+                jac[(ns + k) * nl + ns + t] = hw.ygrad[og + k * np + t];
+            }
+        }
+        for a in 0..nl {
+            let d: f64 = (0..nz).map(|p| gz[p] * jac[p * nl + a]).sum();
+            row[hw.idx[a]] += d;
+        }
+        if c == 0.0 {
+            return;
+        }
+        let loc = &mut hw.loc[..nl * nl];
+        for a in 0..nl {
+            for b in 0..nl {
+                let mut s = 0.0;
+                for p in 0..nz {
+                    let jp = jac[p * nl + a];
+                    if jp == 0.0 {
+                        continue;
+                    }
+                    for r in 0..nz {
+                        s += jp * gzz[(p, r)] * jac[r * nl + b];
+                    }
+                }
+                loc[a * nl + b] = c * s;
+            }
+        }
+        for k in 0..2 {
+            let gk = c * gz[ns + k];
+            for a in 0..np {
+                for b in 0..np {
+                    loc[(ns + a) * nl + ns + b] += gk * hw.yhess[oh + k * np * np + a * np + b];
+                }
+            }
+        }
+        for a in 0..nl {
+            for b in 0..nl {
+                h[hw.idx[a] * ld + hw.idx[b]] += loc[a * nl + b];
             }
         }
     }

@@ -23,12 +23,17 @@
 //! (`…/implicitderiv_normalized_tendon_force` for its derivative control),
 //! `/forceset/<muscle>` (excitation), `/forceset/<actuator>`.
 //!
-//! Outputs (for output-tracking goals): the summed contact force of each contact group,
-//! `<group>/force_x|y|z` (N, ground frame, force of the ground on the model).
+//! Outputs (for output goals): the summed contact force of each contact group,
+//! `<group>/force_x|y|z` (N, ground frame, force of the ground on the model), then, when a
+//! metabolics model is attached ([`MuscleDriven::with_metabolics`]), the whole-body
+//! `metabolics/total_metabolic_rate` (W: Σ muscles + basal, Bhargava et al. 2004 as in
+//! [`crate::model::muscle::metabolics`]; each muscle's rate from its excitation control and
+//! its fibre state at the point).
 
 mod hessian;
 mod scratch;
 
+use crate::model::muscle::metabolics::Bhargava2004;
 use crate::model::muscle::set::{MtKinematics, MuscleSetData};
 use crate::model::muscle::{ActivationKind, TendonModel};
 use crate::model::{Model, ModelData};
@@ -48,6 +53,16 @@ pub enum MuscleDrivenError {
     /// A muscle without activation dynamics.
     #[error("muscle '{0}': ignore_activation_dynamics is not supported by muscle-driven collocation (activation is a state)")]
     NoActivation(String),
+    /// A metabolics model that does not cover the model's muscles one to one.
+    #[error("model '{model}': the metabolics model has {got} muscles, the model {want}")]
+    MetabolicsMuscles {
+        /// Model name.
+        model: String,
+        /// Muscles in the metabolics model.
+        got: usize,
+        /// Muscles in the model.
+        want: usize,
+    },
     /// An unknown name in a contact group.
     #[error("contact group '{group}': no contact sphere named '{sphere}'")]
     UnknownSphere {
@@ -73,6 +88,7 @@ pub struct MuscleDriven {
     model: Arc<Model>,
     compliant: Vec<usize>,
     groups: Vec<ContactGroup>,
+    metabolics: Option<Bhargava2004>,
     coordinate_paths: Vec<String>,
     plan: hessian::Plan,
     owner: u64,
@@ -84,6 +100,7 @@ impl Clone for MuscleDriven {
             model: self.model.clone(),
             compliant: self.compliant.clone(),
             groups: self.groups.clone(),
+            metabolics: self.metabolics.clone(),
             coordinate_paths: self.coordinate_paths.clone(),
             plan: self.plan.clone(),
             owner: scratch::new_owner(),
@@ -132,6 +149,7 @@ impl MuscleDriven {
             model,
             compliant,
             groups: Vec::new(),
+            metabolics: None,
             coordinate_paths,
             plan,
             owner: scratch::new_owner(),
@@ -160,6 +178,28 @@ impl MuscleDriven {
             spheres: idx?,
         });
         Ok(self)
+    }
+
+    /// Attach a metabolics model (one entry per muscle, model order): adds the output
+    /// `metabolics/total_metabolic_rate` after the contact outputs.
+    pub fn with_metabolics(mut self, met: Bhargava2004) -> Result<Self, MuscleDrivenError> {
+        if met.muscles.len() != self.model.nm() {
+            return Err(MuscleDrivenError::MetabolicsMuscles {
+                model: self.model.name.clone(),
+                got: met.muscles.len(),
+                want: self.model.nm(),
+            });
+        }
+        self.metabolics = Some(met);
+        Ok(self)
+    }
+
+    /// Name of the whole-body metabolic rate output.
+    pub const METABOLIC_RATE: &'static str = "metabolics/total_metabolic_rate";
+
+    /// The attached metabolics model.
+    pub fn metabolics(&self) -> Option<&Bhargava2004> {
+        self.metabolics.as_ref()
     }
 
     /// The model.
@@ -378,16 +418,53 @@ impl PhaseDynamics for MuscleDriven {
         self.add_structured_hessian(x, u, w, c, out);
     }
     fn n_outputs(&self) -> usize {
-        3 * self.groups.len()
+        3 * self.groups.len() + usize::from(self.metabolics.is_some())
     }
     fn output_name(&self, i: usize) -> String {
-        format!(
-            "{}/force_{}",
-            self.groups[i / 3].name,
-            ["x", "y", "z"][i % 3]
-        )
+        match self.groups.get(i / 3) {
+            Some(g) => format!("{}/force_{}", g.name, ["x", "y", "z"][i % 3]),
+            None => Self::METABOLIC_RATE.into(),
+        }
     }
-    fn outputs<T: Real>(&self, x: &[T], _u: &[T], _p: &[T], out: &mut [T]) {
+    /// The metabolic rate is a sum over muscles of functions of
+    /// `(a_i, e_i, [f̃T_i, df̃T_i/dt], q_C, v_C)` (`C` the coordinates its path depends on).
+    fn output_hessian_pairs(&self, k: usize, pairs: &mut Vec<(usize, usize)>) -> bool {
+        if k < 3 * self.groups.len() || self.metabolics.is_none() {
+            return false;
+        }
+        let m = &*self.model;
+        let (nq, nm, na, nx) = (m.nq(), m.nm(), m.actuators.len(), self.nx());
+        for i in 0..nm {
+            let mut local = vec![2 * nq + i, nx + i];
+            if let Some(kc) = self.compliant.iter().position(|&c| c == i) {
+                local.push(2 * nq + nm + kc);
+                local.push(nx + nm + na + nq + kc);
+            }
+            for c in m.path_coordinates(i) {
+                local.push(c);
+                local.push(nq + c);
+            }
+            for &a in &local {
+                for &b in &local {
+                    pairs.push((a, b));
+                }
+            }
+        }
+        true
+    }
+    fn outputs<T: Real>(&self, x: &[T], u: &[T], _p: &[T], out: &mut [T]) {
+        let nc = 3 * self.groups.len();
+        let (contact, rest) = out.split_at_mut(nc);
+        self.contact_outputs(x, contact);
+        if let Some(met) = &self.metabolics {
+            rest[0] = self.metabolic_rate(met, x, u);
+        }
+    }
+}
+
+impl MuscleDriven {
+    /// The contact outputs (the first `3 · groups` outputs), functions of `(q, v)` only.
+    fn contact_outputs<T: Real>(&self, x: &[T], out: &mut [T]) {
         let nq = self.model.nq();
         scratch::with(
             self.owner,
@@ -404,6 +481,37 @@ impl PhaseDynamics for MuscleDriven {
                         }
                     }
                 }
+            },
+        )
+    }
+
+    /// Whole-body metabolic rate (W) at `(x, u)`.
+    fn metabolic_rate<T: Real>(&self, met: &Bhargava2004, x: &[T], u: &[T]) -> T {
+        let m = &*self.model;
+        let (nq, nm, na) = (m.nq(), m.nm(), m.actuators.len());
+        scratch::with(
+            self.owner,
+            || self.work::<T>(),
+            |w| {
+                for (k, &i) in self.compliant.iter().enumerate() {
+                    w.s[i] = x[2 * nq + nm + k];
+                    w.ds[i] = u[nm + na + nq + k];
+                }
+                let (q, v) = (&x[..nq], &x[nq..2 * nq]);
+                m.skeleton.forward_velocities(&mut w.data.skeleton, q, v);
+                m.path_lengths_and_speeds(&mut w.data, q, v);
+                let mt = MtKinematics {
+                    length: &w.data.lengths,
+                    speed: &w.data.speeds,
+                };
+                let a = &x[2 * nq..2 * nq + nm];
+                m.muscles.calc_implicit(&mut w.muscles, a, &w.s, &w.ds, mt);
+                let mut total = T::c(met.basal_rate(m.skeleton.total_mass()));
+                for (i, mu) in m.muscles.muscles.iter().enumerate() {
+                    let o = &w.muscles.outputs[i];
+                    total += met.rates(i, u[i], o, mu.params.max_isometric_force).total;
+                }
+                total
             },
         )
     }
