@@ -163,14 +163,25 @@ fn structured_hessian_equals_whole_point_hyper_duals_compliant() {
     assert_same_hessians(a, b);
 }
 
-/// The prediction (free final time) with the whole-body metabolic rate as two extra goals:
-/// its integral per kilogram, and its time average. `force_dependent` switches the
+/// The prediction (free final time) with the whole-body metabolic rate as three extra goals,
+/// per kilogram: its integral, its time average and its integral per metre of pelvis travel. `force_dependent` switches the
 /// shortening-heat form.
 fn metabolic_prediction(
     m: Arc<Model>,
     intervals: usize,
     structured_hessian: bool,
     force_dependent: bool,
+) -> Collocation<MuscleDriven, sinew::ocp::NoTerms> {
+    metabolic_prediction_with(m, intervals, structured_hessian, force_dependent, [true; 3])
+}
+
+/// [`metabolic_prediction`] with a choice of its three metabolic goals.
+fn metabolic_prediction_with(
+    m: Arc<Model>,
+    intervals: usize,
+    structured_hessian: bool,
+    force_dependent: bool,
+    goals: [bool; 3],
 ) -> Collocation<MuscleDriven, sinew::ocp::NoTerms> {
     use sinew::model::muscle::metabolics::Bhargava2004;
     use sinew::ocp::{Bounds, Goal};
@@ -183,14 +194,20 @@ fn metabolic_prediction(
         .unwrap();
     let rate = MuscleDriven::METABOLIC_RATE.to_string();
     let opts = WalkingOptions::gait2d();
-    let phase = walking::prediction_phase(dynamics, 1.2, Bounds::new(0.4, 0.6), &opts)
-        .unwrap()
-        .goal(Goal::output_integral(0.3, vec![(rate.clone(), 1.0 / mass)]).named("metabolic"))
-        .goal(
-            Goal::output_integral(0.2, vec![(rate, 1.0 / mass)])
-                .divided_by_duration()
-                .named("average metabolic rate"),
-        );
+    let mut phase = walking::prediction_phase(dynamics, 1.2, Bounds::new(0.4, 0.6), &opts).unwrap();
+    let per_kg = vec![(rate, 1.0 / mass)];
+    if goals[0] {
+        phase = phase.goal(Goal::output_integral(0.3, per_kg.clone()).named("metabolic"));
+    }
+    if goals[1] {
+        let g = Goal::output_integral(0.2, per_kg.clone()).divided_by_duration();
+        phase = phase.goal(g.named("average metabolic rate"));
+    }
+    if goals[2] {
+        let g = Goal::output_integral(0.1, per_kg)
+            .divided_by_displacement("/jointset/groundPelvis/pelvis_tx/value");
+        phase = phase.goal(g.named("cost of transport"));
+    }
     let settings = CollocationSettings {
         structured_hessian,
         ..CollocationSettings::new(Scheme::HermiteSimpson, intervals)
@@ -509,4 +526,44 @@ fn walking_tracking_then_prediction_converge() {
         (fy / weight - 1.0).abs() < 0.08,
         "prediction: mean vertical GRF {fy:.1} N vs body weight {weight:.1} N"
     );
+}
+
+/// Probe: time of each NLP callback on the metabolic prediction at 50 intervals:
+/// `cargo test --release --test gait2d probe_metabolic_costs -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn probe_metabolic_costs() {
+    let Some(m) = model() else { return };
+    let goals = match std::env::var("SINEW_PROBE_GOALS").as_deref() {
+        Ok("none") => [false; 3],
+        Ok("integral") => [true, false, false],
+        Ok("ratio") => [false, false, true],
+        _ => [true; 3],
+    };
+    let mut nlp = metabolic_prediction_with(m, 50, true, false, goals);
+    let mut x = vec![0.0; nlp.num_variables()];
+    nlp.initial_guess(&mut x);
+    let lam = vec![0.3; nlp.num_constraints()];
+    let mut g = vec![0.0; nlp.num_variables()];
+    let mut c = vec![0.0; nlp.num_constraints()];
+    let mut jv = vec![0.0; nlp.jacobian_structure().nnz()];
+    let mut hv = vec![0.0; nlp.hessian_structure().nnz()];
+    let time = |name: &str, f: &mut dyn FnMut()| {
+        let t = std::time::Instant::now();
+        for _ in 0..3 {
+            f();
+        }
+        println!("{name}: {:.1} ms", t.elapsed().as_secs_f64() / 3.0 * 1e3);
+    };
+    time("objective", &mut || {
+        nlp.objective(&x).unwrap();
+    });
+    time("gradient", &mut || nlp.gradient(&x, &mut g).unwrap());
+    time("constraints", &mut || nlp.constraints(&x, &mut c).unwrap());
+    time("jacobian", &mut || {
+        nlp.jacobian_values(&x, &mut jv).unwrap()
+    });
+    time("hessian", &mut || {
+        nlp.hessian_values(&x, 1.0, &lam, &mut hv).unwrap()
+    });
 }

@@ -76,6 +76,7 @@ fn moco_example_files_run() {
         return;
     }
     run_coarse("problems/moco2d/track.toml", &[], &[]);
+    run_coarse("problems/moco2d/track_metabolic.toml", &[], &[]);
     let guess = root().join("results/gait2d/sinew/tracking_solution.sto");
     assert!(guess.is_file(), "{} missing", guess.display());
     run_coarse("problems/moco2d/predict.toml", &[], &[]);
@@ -111,6 +112,16 @@ fn walking_file_errors_name_the_item() {
             "no coordinate 'pelvis_tlit'",
         ),
         ("exponent = 3", "exponent = 4", "exponent must be 2 or 3"),
+        (
+            "[[goal]]",
+            "[[goal]]\nkind = \"metabolic\"\nweight = 1\nslow_twitch = { solues_r = 0.8 }\n[[goal]]",
+            "slow_twitch names no muscle 'solues_r'",
+        ),
+        (
+            "[[goal]]",
+            "[[goal]]\nkind = \"metabolic\"\nweight = 1\nper = \"metre\"\n[[goal]]",
+            "unknown variant `metre`",
+        ),
         ("speed = 1.2 ", "sped = 1.2 ", "unknown key 'sped'"),
         (
             "right_foot = [\"heel_r\"",

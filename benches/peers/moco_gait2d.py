@@ -11,6 +11,8 @@ and Ipopt's logs also go to stdout, so extract the JSON with `grep '^{"problem"'
 Usage (from the repository root):
   python3 benches/peers/moco_gait2d.py --problem both --intervals 50 --out /tmp/moco50
   python3 benches/peers/moco_gait2d.py --problem prediction --guess /tmp/moco50/tracking_solution.sto
+  python3 benches/peers/moco_gait2d.py --problem metabolic --out /tmp/moco50met
+    (example2DWalkingMetabolics: tracking with the metabolic cost of transport)
 """
 import argparse
 import json
@@ -165,6 +167,50 @@ def build_tracking(intervals):
     return study, len(pairs)
 
 
+def build_metabolic_tracking(intervals):
+    """Moco's example2DWalkingMetabolics: coordinate tracking (weight 30, values and speeds of the
+    6 Hz low-passed reference), control effort 0.1, and the Bhargava2004SmoothedMuscleMetabolics
+    total rate (every muscle, OpenSim's defaults, use_smoothing) as a MocoOutputGoal of weight 0.1
+    divided by displacement and mass; symmetry; no GRF tracking."""
+    model = osim.Model(MODEL)
+    met = osim.Bhargava2004SmoothedMuscleMetabolics()
+    met.setName("metabolic_cost")
+    met.set_use_smoothing(True)
+    model.finalizeFromProperties()
+    for c in model.getComponentsList():
+        m = osim.Muscle.safeDownCast(c)
+        if m is not None:
+            met.addMuscle(m.getName(), osim.Muscle.safeDownCast(model.getComponent(m.getAbsolutePathString())))
+    model.addComponent(met)
+    model.finalizeConnections()
+    track = osim.MocoTrack()
+    track.setName("gaitTrackingMetCost")
+    track.setModel(osim.ModelProcessor(model))
+    ref = osim.TableProcessor(REF_COORDS)
+    ref.append(osim.TabOpLowPassFilter(6))
+    track.setStatesReference(ref)
+    track.set_states_global_tracking_weight(30.0)
+    track.set_allow_unused_references(True)
+    track.set_track_reference_position_derivatives(True)
+    track.set_apply_tracked_states_to_guess(True)
+    study = track.initialize()
+    problem = study.updProblem()
+    goal, pairs = symmetry_goal(osim.Model(MODEL))
+    problem.addGoal(goal)
+    effort = osim.MocoControlGoal.safeDownCast(problem.updGoal("control_effort"))
+    effort.setWeight(0.1)
+    met_goal = osim.MocoOutputGoal("met", 0.1)
+    problem.addGoal(met_goal)
+    met_goal.setOutputPath("/metabolic_cost|total_metabolic_rate")
+    met_goal.setDivideByDisplacement(True)
+    met_goal.setDivideByMass(True)
+    apply_bounds(problem)
+    solver = osim.MocoCasADiSolver.safeDownCast(study.updSolver())
+    solver.resetProblem(problem)
+    configure_solver(solver, intervals)
+    return study, len(pairs)
+
+
 def build_prediction(intervals, guess_file):
     study = osim.MocoStudy()
     study.setName("gaitPrediction")
@@ -204,6 +250,8 @@ def run(problem_name, intervals, out_dir, guess):
     t0 = time.perf_counter()
     if problem_name == "tracking":
         study, npairs = build_tracking(intervals)
+    elif problem_name == "metabolic":
+        study, npairs = build_metabolic_tracking(intervals)
     else:
         study, npairs = build_prediction(intervals, guess)
     solver = osim.MocoCasADiSolver.safeDownCast(study.updSolver())
@@ -258,7 +306,8 @@ def run(problem_name, intervals, out_dir, guess):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--problem", choices=["tracking", "prediction", "both"], default="both")
+    ap.add_argument("--problem", choices=["tracking", "prediction", "both", "metabolic"],
+                    default="both")
     ap.add_argument("--intervals", type=int, default=50)
     ap.add_argument("--out", default=".")
     ap.add_argument("--guess", default=None,
@@ -278,6 +327,8 @@ def main():
     if a.problem in ("tracking", "both"):
         tracked = run("tracking", a.intervals, a.out, None)
         guess = guess or tracked
+    if a.problem == "metabolic":
+        run("metabolic", a.intervals, a.out, None)
     if a.problem in ("prediction", "both"):
         guess = os.path.abspath(guess or os.path.join(a.out, "tracking_solution.sto"))
         if not os.path.exists(guess):

@@ -253,7 +253,17 @@ fn resolve_goal(ctx: &Ctx, c: &mut CheckedPhase, g: &super::Goal) -> Result<(), 
         GoalKind::OutputIntegral {
             outputs,
             divide_by_duration,
+            divide_by_displacement,
         } => {
+            if *divide_by_duration && divide_by_displacement.is_some() {
+                return Err(bad(
+                    "divide by the duration or by a displacement, not both".into()
+                ));
+            }
+            let divide_by = match divide_by_displacement {
+                Some(n) => Some(ctx.state(n)?),
+                None => None,
+            };
             let mut out = Vec::new();
             for (name, ck) in outputs {
                 let k = ctx.outputs.iter().position(|o| o == name).ok_or_else(|| {
@@ -271,6 +281,7 @@ fn resolve_goal(ctx: &Ctx, c: &mut CheckedPhase, g: &super::Goal) -> Result<(), 
                 goal,
                 outputs: out,
                 per_duration: *divide_by_duration,
+                divide_by,
             });
         }
         GoalKind::FinalTime => c.endpoint.push(EndpointTerm {

@@ -12,8 +12,7 @@
 //!   (contact-force tracking: GRF of a foot's spheres vs measured GRF columns);
 //! * [`GoalKind::OutputIntegral`]: `w ∫ Σ_k c_k y_k dt` over model outputs (Moco's
 //!   `MocoOutputGoal`, e.g. the whole-body metabolic rate), or its time average
-//!   `w/(t_f − t_0) ∫ Σ_k c_k y_k dt` — with an average-speed constraint `Δq = v̄ (t_f − t_0)`
-//!   that is the integral per unit distance times `v̄`, exactly at every feasible point;
+//!   `w/(t_f − t_0) ∫ Σ_k c_k y_k dt`, or the integral divided by a displacement (per metre);
 //! * [`GoalKind::FinalTime`]: `w t_f`;
 //! * [`GoalKind::Periodicity`]: `w Σ (v_i(t_0) − s v_j(t_f))²` over pairs of states or
 //!   controls (`i → j`, sign `s`; left/right symmetry maps `hip_r` to `hip_l`).
@@ -98,6 +97,9 @@ pub enum GoalKind {
         outputs: Vec<(String, f64)>,
         /// Divide by the duration `t_f − t_0` (the time average).
         divide_by_duration: bool,
+        /// Divide by the displacement `q(t_f) − q(t_0)` of this state (Moco's
+        /// `setDivideByDisplacement`; not together with the duration).
+        divide_by_displacement: Option<String>,
     },
     /// `t_f`.
     FinalTime,
@@ -163,6 +165,7 @@ impl Goal {
             kind: GoalKind::OutputIntegral {
                 outputs,
                 divide_by_duration: false,
+                divide_by_displacement: None,
             },
         }
     }
@@ -192,14 +195,19 @@ impl Goal {
             kind: GoalKind::Periodicity { pairs },
         }
     }
-    /// An effort goal divided by the displacement of `state` (no effect on other goals).
+    /// An effort or output goal divided by the displacement of `state` (no effect on other
+    /// goals).
     pub fn divided_by_displacement(mut self, state: &str) -> Self {
-        if let GoalKind::Effort {
-            divide_by_displacement,
-            ..
-        } = &mut self.kind
-        {
-            *divide_by_displacement = Some(state.into());
+        match &mut self.kind {
+            GoalKind::Effort {
+                divide_by_displacement,
+                ..
+            }
+            | GoalKind::OutputIntegral {
+                divide_by_displacement,
+                ..
+            } => *divide_by_displacement = Some(state.into()),
+            _ => {}
         }
         self
     }

@@ -64,6 +64,8 @@ pub struct IntegralTerm {
     pub outputs: Vec<(usize, f64)>,
     /// The integral is divided by the duration (its quadrature weights lose the factor `T`).
     pub per_duration: bool,
+    /// State whose displacement divides the integral.
+    pub divide_by: Option<usize>,
 }
 
 /// A resolved endpoint goal: `weight · (linear + Σ square²)`.

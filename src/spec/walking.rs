@@ -34,6 +34,15 @@
 //! [[goal]]
 //! kind = "acceleration"               # Σ q̈² over every coordinate (rad/s², m/s²)
 //! weight = 1e-4
+//! [[goal]]
+//! kind = "metabolic"                  # whole-body metabolic rate, Bhargava et al. (2004) smoothed
+//! weight = 0.1                        # (Moco's Bhargava2004SmoothedMuscleMetabolics)
+//! per = "distance"                    # "distance": ∫Ė dt ÷ forward displacement (cost of
+//!                                     # transport, Moco's divide-by-displacement); "time":
+//!                                     # average rate; "total": ∫Ė dt (J)
+//! per_kg = true                       # ÷ body mass (default true)
+//! force_dependent_shortening = false  # Bhargava's shortening heat α(F) (default: 0.25 F)
+//! slow_twitch = { soleus_r = 0.8 }    # fraction of slow-twitch fibres by muscle (default 0.5)
 //! [[goal]]                            # track only:
 //! kind = "state-tracking"             # coordinate values and speeds of the filtered reference
 //! reference = "coordinates.sto"
@@ -231,6 +240,25 @@ pub enum GoalSpec {
         /// Weight.
         weight: f64,
     },
+    /// The whole-body metabolic rate (Bhargava et al. 2004, smoothed; basal rate included),
+    /// integrated, averaged over time or per distance.
+    Metabolic {
+        /// Weight.
+        weight: f64,
+        /// What the integral is divided by.
+        #[serde(default)]
+        per: MetabolicPer,
+        /// Divide by the body mass.
+        #[serde(default = "yes")]
+        per_kg: bool,
+        /// Bhargava's force-dependent shortening heat (OpenSim's
+        /// `use_force_dependent_shortening_prop_constant`).
+        #[serde(default)]
+        force_dependent_shortening: bool,
+        /// Fraction of slow-twitch fibres by muscle name (others 0.5).
+        #[serde(default)]
+        slow_twitch: std::collections::BTreeMap<String, f64>,
+    },
     /// Coordinate values and speeds of a reference table.
     StateTracking {
         /// Weight.
@@ -252,8 +280,24 @@ pub enum GoalSpec {
     },
 }
 
+/// What a metabolic goal's integral is divided by.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MetabolicPer {
+    /// `∫ Ė dt / Δx`: per metre of forward displacement.
+    #[default]
+    Distance,
+    /// `∫ Ė dt / (t_f − t_0)`: the average rate.
+    Time,
+    /// `∫ Ė dt`.
+    Total,
+}
+
 fn two() -> u8 {
     2
+}
+fn yes() -> bool {
+    true
 }
 fn one() -> f64 {
     1.0
@@ -304,6 +348,28 @@ impl WalkingFile {
                 }
                 GoalSpec::Acceleration { weight } if !(*weight >= 0.0) => {
                     return bad("weight must be ≥ 0");
+                }
+                GoalSpec::Metabolic {
+                    weight,
+                    slow_twitch,
+                    ..
+                } => {
+                    if !(*weight >= 0.0) {
+                        return bad("weight must be ≥ 0");
+                    }
+                    if let Some((m, r)) =
+                        slow_twitch.iter().find(|(_, r)| !(0.0..=1.0).contains(*r))
+                    {
+                        return bad(&format!("slow_twitch.{m} = {r}: a fraction in [0, 1]"));
+                    }
+                    let n = self
+                        .goals
+                        .iter()
+                        .filter(|g| matches!(g, GoalSpec::Metabolic { .. }))
+                        .count();
+                    if n > 1 {
+                        return bad("one metabolic goal per problem");
+                    }
                 }
                 GoalSpec::StateTracking { .. } | GoalSpec::ContactTracking { .. }
                     if self.study.kind == WalkingKind::Predict =>

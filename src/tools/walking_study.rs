@@ -6,12 +6,13 @@
 use super::{versions, write_file, RunOutcome};
 use crate::backends::ipopt::IpoptSolver;
 use crate::dynamics::musculoskeletal::MuscleDriven;
+use crate::model::muscle::metabolics::Bhargava2004;
 use crate::model::{Model, MotionType};
 use crate::nlp::Nlp;
 use crate::observe::{History, Observe, StopFlag};
 use crate::ocp::{Bounds, Constraint, Exponent, Goal, NoTerms, Ocp};
 use crate::spec::model_edit::{apply_edits, EditLog};
-use crate::spec::walking::{GoalSpec, TimeSpec, Unit, WalkingFile, WalkingKind};
+use crate::spec::walking::{GoalSpec, MetabolicPer, TimeSpec, Unit, WalkingFile, WalkingKind};
 use crate::spec::SpecError;
 use crate::tools::walking::{self, Feet, WalkingOptions, WalkingPhase};
 use crate::tools::walking_guess::walking_guess;
@@ -141,6 +142,34 @@ fn check_mirrors(model: &Model, log: &EditLog) -> Result<(), String> {
     Ok(())
 }
 
+/// The metabolics model of the problem's metabolic goal, if it has one.
+fn metabolics_model(spec: &WalkingFile, model: &Model) -> Result<Option<Bhargava2004>, String> {
+    let Some(GoalSpec::Metabolic {
+        force_dependent_shortening,
+        slow_twitch,
+        ..
+    }) = spec
+        .goals
+        .iter()
+        .find(|g| matches!(g, GoalSpec::Metabolic { .. }))
+    else {
+        return Ok(None);
+    };
+    let muscles = &model.muscles.muscles;
+    let mut met = Bhargava2004::new(muscles.iter().map(|m| &m.params));
+    met.force_dependent_shortening = *force_dependent_shortening;
+    for (name, &r) in slow_twitch {
+        let i = muscles
+            .iter()
+            .position(|m| m.name() == name)
+            .ok_or_else(|| {
+                format!("goal kind = \"metabolic\": slow_twitch names no muscle '{name}'")
+            })?;
+        met.muscles[i].slow_twitch_ratio = r;
+    }
+    Ok(Some(met))
+}
+
 /// Tracked tables by output name (`reference`, `grf_reference`).
 type Tables = Vec<(&'static str, Trajectory)>;
 
@@ -158,7 +187,12 @@ fn phase(
     let bad = |e: String| invalid(file, e);
     check_mirrors(&model, log).map_err(bad)?;
     let opts = options(file, spec, &model, log)?;
-    let dynamics = walking::dynamics(model.clone(), &feet).map_err(|e| bad(e.to_string()))?;
+    let mut dynamics = walking::dynamics(model.clone(), &feet).map_err(|e| bad(e.to_string()))?;
+    if let Some(met) = metabolics_model(spec, &model).map_err(bad)? {
+        dynamics = dynamics
+            .with_metabolics(met)
+            .map_err(|e| bad(e.to_string()))?;
+    }
     let fwd = model.coordinate_index(&opts.forward).ok_or_else(|| {
         let gone = log.gone("coordinate", &opts.forward);
         bad(format!(
@@ -190,6 +224,29 @@ fn phase(
                 }
             }
             GoalSpec::Acceleration { weight } => walking::acceleration_goal(&dynamics, *weight),
+            GoalSpec::Metabolic {
+                weight,
+                per,
+                per_kg,
+                ..
+            } => {
+                let c = if *per_kg {
+                    1.0 / model.skeleton.total_mass()
+                } else {
+                    1.0
+                };
+                let rate = vec![(MuscleDriven::METABOLIC_RATE.to_string(), c)];
+                let g = match per {
+                    MetabolicPer::Total => Goal::output_integral(*weight, rate),
+                    MetabolicPer::Time => {
+                        Goal::output_integral(*weight, rate).divided_by_duration()
+                    }
+                    MetabolicPer::Distance => {
+                        Goal::output_integral(*weight, rate).divided_by_displacement(&fwd_value)
+                    }
+                };
+                g.named("metabolic")
+            }
             GoalSpec::StateTracking {
                 weight,
                 reference,

@@ -87,6 +87,11 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
     }
 
     /// Copy point `j`'s `(x, u, p)` into `zeta`.
+    pub(super) fn gather_point(&self, x: &[f64], j: usize, zeta: &mut [f64]) {
+        self.gather(x, j, zeta)
+    }
+
+    /// Copy point `j`'s `(x, u, p)` into `zeta`.
     fn gather(&self, x: &[f64], j: usize, zeta: &mut [f64]) {
         let l = &self.layout;
         let nz = l.nz();
@@ -517,7 +522,7 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             grad[c] += sign * dt;
         }
         self.endpoint_gradient(x, grad, ws);
-        self.ratio_gradient(x, grad);
+        self.ratio_gradient(x, grad, ws);
         Ok(())
     }
 
@@ -559,7 +564,7 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             v[e] = sigma * c;
             e += 1;
         }
-        self.ratio_hessian(x, sigma, v, &mut e);
+        self.ratio_hessian(x, sigma, v, &mut e, ws);
         debug_assert_eq!(e, v.len());
         Ok(())
     }

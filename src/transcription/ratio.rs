@@ -1,17 +1,23 @@
-//! Effort goals divided by a displacement: `G = I / D` with `I = T Σ_j q_j g(u_j)`,
-//! `g = Σ_c w_c |u_c|^p` and `D = x_N[s] − x_0[s]`.
+//! Goals divided by a displacement: `G = I / D` with `I = T Σ_j q_j g(ζ_j)` and
+//! `D = x_N[s] − x_0[s]`, for effort integrands `g = Σ_c w_c |u_c|^p` and output integrands
+//! `g = Σ_k c_k y_k(ζ)`.
 //!
 //! ```text
-//! ∂G/∂u_jc = T q_j g'_c / D          ∂G/∂T = Σ_j q_j g_j / D        ∂G/∂D = −I / D²
-//! ∂²G/∂u_jc∂D = −T q_j g'_c / D²     ∂²G/∂T∂D = −Σ_j q_j g_j / D²   ∂²G/∂D² = 2 I / D³
+//! ∂G/∂ζ_j = T q_j ∇g_j / D          ∂G/∂T = Σ_j q_j g_j / D        ∂G/∂D = −I / D²
+//! ∂²G/∂ζ_j∂D = −T q_j ∇g_j / D²     ∂²G/∂T∂D = −Σ_j q_j g_j / D²   ∂²G/∂D² = 2 I / D³
 //! ```
 //!
-//! The terms that stay within one point (`∂²/∂u²`, `∂²/∂u∂T`) go through the point Hessians
-//! with the integrand weight scaled by `1/D`; this file adds the couplings with `D`.
+//! The terms that stay within one point (`∂²/∂ζ²`, `∂²/∂ζ∂T`) go through the point Hessians
+//! with the integrand weight scaled by `1/D`; this file adds the couplings with `D`. An
+//! effort's `∇g_j` is analytic and touches its controls only; an output integrand's comes
+//! from a first-order pass over the point's goals and may touch every input of the point.
 
 use super::assemble::time_cols;
+use super::collocation::Workspace;
 use super::layout::Layout;
+use super::point::Outputs;
 use super::Collocation;
+use crate::ad::VectorFunction;
 use crate::nlp::{EvalError, EvalResult, Sparsity};
 use crate::ocp::{CheckedPhase, EffortTerm, Exponent, PhaseDynamics, PhaseTerms};
 
@@ -39,16 +45,59 @@ fn d_cols(l: &Layout, s: usize) -> (usize, usize) {
     (l.col(l.n_points - 1, s), l.col(0, s))
 }
 
+/// A divided goal: its integrand slot, its state and, for an effort, its term.
+#[derive(Clone, Copy)]
+struct Divided<'a> {
+    slot: usize,
+    state: usize,
+    effort: Option<&'a EffortTerm>,
+}
+
+/// Every divided goal of `phase`, efforts first (slot order).
+fn divided(phase: &CheckedPhase) -> impl Iterator<Item = Divided<'_>> {
+    let efforts = phase.effort.iter().enumerate().filter_map(|(k, e)| {
+        let state = e.divide_by?;
+        Some(Divided {
+            slot: k,
+            state,
+            effort: Some(e),
+        })
+    });
+    let o0 = phase.effort.len() + phase.tracking.len();
+    let outputs = phase
+        .integrals
+        .iter()
+        .enumerate()
+        .filter_map(move |(k, t)| {
+            let state = t.divide_by?;
+            Some(Divided {
+                slot: o0 + k,
+                state,
+                effort: None,
+            })
+        });
+    efforts.chain(outputs)
+}
+
 /// Hessian entries of the `D` couplings, appended in the order the values are written.
 pub fn structure(l: &Layout, phase: &CheckedPhase, s: &mut Sparsity) {
     let mut push = |a: usize, b: usize| s.push(a.max(b), a.min(b));
-    for e in &phase.effort {
-        let Some(st) = e.divide_by else { continue };
-        let (cn, c0) = d_cols(l, st);
+    for d in divided(phase) {
+        let (cn, c0) = d_cols(l, d.state);
         for j in 0..l.n_points {
-            for &(c, _) in &e.controls {
-                push(l.col(j, l.nx + c), cn);
-                push(l.col(j, l.nx + c), c0);
+            match d.effort {
+                Some(e) => {
+                    for &(c, _) in &e.controls {
+                        push(l.col(j, l.nx + c), cn);
+                        push(l.col(j, l.nx + c), c0);
+                    }
+                }
+                None => {
+                    for a in 0..l.nzeta() {
+                        push(l.col(j, a), cn);
+                        push(l.col(j, a), c0);
+                    }
+                }
             }
         }
         for (t, _) in time_cols(l) {
@@ -62,21 +111,19 @@ pub fn structure(l: &Layout, phase: &CheckedPhase, s: &mut Sparsity) {
 }
 
 impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
-    /// Multiplier of each integrand slot: `1/D` for divided effort goals, else 1.
+    /// Multiplier of each integrand slot: `1/D` for divided goals, else 1.
     pub(super) fn slot_scales(&self, x: &[f64], scale: &mut [f64]) -> EvalResult {
         scale.fill(1.0);
-        for (k, e) in self.phase.effort.iter().enumerate() {
-            if let Some(s) = e.divide_by {
-                let d = self.displacement(x, s);
-                if !(d.abs() > 1e-12) {
-                    let name = self.layout.state_name(s);
-                    return Err(EvalError::new(format!(
-                        "goal '{}': displacement of '{name}' is {d}; it must stay positive",
-                        self.phase.goal_names[e.goal]
-                    )));
-                }
-                scale[k] = 1.0 / d;
+        for d in divided(&self.phase) {
+            let disp = self.displacement(x, d.state);
+            if !(disp.abs() > 1e-12) {
+                let name = self.layout.state_name(d.state);
+                return Err(EvalError::new(format!(
+                    "goal '{}': displacement of '{name}' is {disp}; it must stay positive",
+                    self.phase.goal_names[self.slots[d.slot]]
+                )));
             }
+            scale[d.slot] = 1.0 / disp;
         }
         Ok(())
     }
@@ -86,52 +133,89 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         x[cn] - x[c0]
     }
 
-    /// `(I, Σ_j q_j g_j)` of effort term `e` at `x`.
-    fn integral(&self, x: &[f64], e: &EffortTerm) -> (f64, f64) {
-        let (t0, tf) = self.times_of(x);
+    /// `g_j` of a divided goal at point `j` (output integrands: the point's goals into `ws.gv`).
+    fn integrand(&self, x: &[f64], d: Divided<'_>, j: usize, ws: &mut Workspace) -> f64 {
         let (l, nz) = (&self.layout, self.layout.nz());
-        let s: f64 = (0..l.n_points)
-            .map(|j| self.stencil.points[j].quad * g(e, &x[j * nz + l.nx..(j + 1) * nz]))
+        match d.effort {
+            Some(e) => g(e, &x[j * nz + l.nx..(j + 1) * nz]),
+            None => {
+                let (ng, nzeta) = (self.dims.ng, l.nzeta());
+                self.gather_point(x, j, &mut ws.zeta);
+                self.point_fn(j, Outputs::Goals)
+                    .eval(&ws.zeta[..nzeta], &mut ws.gv[..ng]);
+                ws.gv[d.slot]
+            }
+        }
+    }
+
+    /// `(I, Σ_j q_j g_j)` of a divided goal at `x`.
+    fn integral(&self, x: &[f64], d: Divided<'_>, ws: &mut Workspace) -> (f64, f64) {
+        let (t0, tf) = self.times_of(x);
+        let s: f64 = (0..self.layout.n_points)
+            .map(|j| self.stencil.points[j].quad * self.integrand(x, d, j, ws))
             .sum();
         ((tf - t0) * s, s)
     }
 
     /// Add `∂G/∂D` of the divided goals to `grad`.
-    pub(super) fn ratio_gradient(&self, x: &[f64], grad: &mut [f64]) {
-        for e in &self.phase.effort {
-            let Some(s) = e.divide_by else { continue };
-            let d = self.displacement(x, s);
-            let (i, _) = self.integral(x, e);
-            let (cn, c0) = d_cols(&self.layout, s);
-            grad[cn] -= i / (d * d);
-            grad[c0] += i / (d * d);
+    pub(super) fn ratio_gradient(&self, x: &[f64], grad: &mut [f64], ws: &mut Workspace) {
+        for d in divided(&self.phase) {
+            let disp = self.displacement(x, d.state);
+            let (i, _) = self.integral(x, d, ws);
+            let (cn, c0) = d_cols(&self.layout, d.state);
+            grad[cn] -= i / (disp * disp);
+            grad[c0] += i / (disp * disp);
         }
     }
 
     /// Write the `D`-coupling Hessian values (times σ) from entry `e` on.
-    pub(super) fn ratio_hessian(&self, x: &[f64], sigma: f64, v: &mut [f64], e: &mut usize) {
+    pub(super) fn ratio_hessian(
+        &self,
+        x: &[f64],
+        sigma: f64,
+        v: &mut [f64],
+        e: &mut usize,
+        ws: &mut Workspace,
+    ) {
         let (t0, tf) = self.times_of(x);
         let (l, nz) = (&self.layout, self.layout.nz());
-        for term in &self.phase.effort {
-            let Some(s) = term.divide_by else { continue };
-            let d = self.displacement(x, s);
-            let (i, qs) = self.integral(x, term);
+        let (ng, nzeta) = (self.dims.ng, l.nzeta());
+        for d in divided(&self.phase) {
+            let disp = self.displacement(x, d.state);
+            let (i, qs) = self.integral(x, d, ws);
+            let k = -sigma * (tf - t0) / (disp * disp);
             for j in 0..l.n_points {
                 let q = self.stencil.points[j].quad;
-                for &(c, w) in &term.controls {
-                    let h = -sigma * (tf - t0) * q * dg(term, w, x[j * nz + l.nx + c]) / (d * d);
-                    v[*e] = h;
-                    v[*e + 1] = -h;
-                    *e += 2;
+                match d.effort {
+                    Some(term) => {
+                        for &(c, w) in &term.controls {
+                            let h = k * q * dg(term, w, x[j * nz + l.nx + c]);
+                            v[*e] = h;
+                            v[*e + 1] = -h;
+                            *e += 2;
+                        }
+                    }
+                    None => {
+                        self.gather_point(x, j, &mut ws.zeta);
+                        let f = self.point_fn(j, Outputs::Goals);
+                        let (gv, gj) = (&mut ws.gv[..ng], &mut ws.gj[..ng * nzeta]);
+                        ws.ad.jacobian(&f, &ws.zeta[..nzeta], gv, gj);
+                        for a in 0..nzeta {
+                            let h = k * q * ws.gj[d.slot * nzeta + a];
+                            v[*e] = h;
+                            v[*e + 1] = -h;
+                            *e += 2;
+                        }
+                    }
                 }
             }
             for (_, sign) in time_cols(l) {
-                let h = -sigma * sign * qs / (d * d);
+                let h = -sigma * sign * qs / (disp * disp);
                 v[*e] = h;
                 v[*e + 1] = -h;
                 *e += 2;
             }
-            let h = 2.0 * sigma * i / (d * d * d);
+            let h = 2.0 * sigma * i / (disp * disp * disp);
             v[*e..*e + 3].copy_from_slice(&[h, h, -h]);
             *e += 3;
         }
