@@ -336,3 +336,37 @@ pub fn grf_table(dynamics: &MuscleDriven, traj: &Trajectory) -> Trajectory {
         values,
     }
 }
+
+/// The whole-body metabolic rate (W) along a solution table (as [`grf_table`]), when the
+/// dynamics has a metabolics model: `metabolics/total_metabolic_rate` (basal included), then
+/// `metabolics/<muscle>` for each muscle.
+pub fn metabolics_table(dynamics: &MuscleDriven, traj: &Trajectory) -> Option<Trajectory> {
+    use crate::ocp::PhaseDynamics;
+    dynamics.metabolics()?;
+    let (nx, nu, ny) = (dynamics.nx(), dynamics.nu(), dynamics.n_outputs());
+    let mut y = vec![0.0; ny];
+    let mut each = Vec::new();
+    let values = traj
+        .values
+        .iter()
+        .map(|row| {
+            let (x, u) = (&row[..nx], &row[nx..nx + nu]);
+            dynamics.outputs(x, u, &[], &mut y);
+            dynamics.muscle_metabolic_rates(x, u, &mut each);
+            std::iter::once(y[ny - 1])
+                .chain(each.iter().copied())
+                .collect()
+        })
+        .collect();
+    let muscles = dynamics.model().muscles.muscles.iter();
+    let labels = std::iter::once(MuscleDriven::METABOLIC_RATE.to_string())
+        .chain(muscles.map(|m| format!("metabolics/{}", m.name())))
+        .collect();
+    Some(Trajectory {
+        name: "metabolics".into(),
+        in_degrees: false,
+        time: traj.time.clone(),
+        labels,
+        values,
+    })
+}

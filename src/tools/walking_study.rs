@@ -1,6 +1,7 @@
 //! `study.kind = "track" | "predict"`: a walking problem file ([`crate::spec::walking`]) →
 //! [`crate::tools::walking`] phase → Hermite–Simpson collocation → Ipopt, with the run
-//! directory of every study plus `grf.sto` (model GRF per foot), `reference.sto` and
+//! directory of every study plus `grf.sto` (model GRF per foot), `metabolics.sto` (the
+//! whole-body metabolic rate, W, when a metabolic goal is set), `reference.sto` and
 //! `grf_reference.sto` (what was tracked) for plots.
 
 use super::{versions, write_file, RunOutcome};
@@ -410,6 +411,12 @@ fn write_outputs(
     write_file(&out_dir.join("solution.csv"), traj.to_csv().as_bytes())?;
     let grf = walking::grf_table(nlp.dynamics(), traj);
     write_file(&out_dir.join("grf.sto"), grf.to_sto("grf").as_bytes())?;
+    if let Some(met) = walking::metabolics_table(nlp.dynamics(), traj) {
+        write_file(
+            &out_dir.join("metabolics.sto"),
+            met.to_sto("metabolics").as_bytes(),
+        )?;
+    }
     let mut summary = out.summary(&*nlp as &dyn Nlp);
     summary["problem"] = spec.name.clone().into();
     summary["study"] = match spec.study.kind {

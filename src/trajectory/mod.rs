@@ -31,11 +31,36 @@ pub struct Trajectory {
     pub values: Vec<Vec<f64>>,
 }
 
+/// Time derivative of samples `y(t)`: central differences inside, one-sided at the ends
+/// (non-uniform spacing allowed; `t` increasing, at least two samples).
+pub fn derivative(t: &[f64], y: &[f64]) -> Vec<f64> {
+    let n = t.len();
+    (0..n)
+        .map(|k| {
+            let (a, b) = (k.saturating_sub(1), (k + 1).min(n - 1));
+            (y[b] - y[a]) / (t[b] - t[a])
+        })
+        .collect()
+}
+
 impl Trajectory {
-    /// Index of the column named `name`: an exact label, or the coordinate-value column under
-    /// the other naming (`knee_angle_r` ↔ `/jointset/<joint>/knee_angle_r/value`).
+    /// Index of the column named `name`: an exact label, the coordinate-value column under
+    /// the other naming (`knee_angle_r` ↔ `/jointset/<joint>/knee_angle_r/value`), or a force
+    /// path with or without the `/forceset` prefix (`/forceset/soleus_r/activation` ↔
+    /// `/soleus_r/activation`: OpenSim writes the path a component has in its model, and
+    /// models list muscles either in their force set or at the top level).
     pub fn column_index(&self, name: &str) -> Option<usize> {
         if let Some(i) = self.labels.iter().position(|l| l == name) {
+            return Some(i);
+        }
+        let other = match name.strip_prefix("/forceset/") {
+            Some(rest) => Some(format!("/{rest}")),
+            None if name.starts_with('/') && !name.starts_with("/jointset/") => {
+                Some(format!("/forceset{name}"))
+            }
+            None => None,
+        };
+        if let Some(i) = other.and_then(|o| self.labels.iter().position(|l| *l == o)) {
             return Some(i);
         }
         let short = |l: &str| -> Option<String> {
@@ -179,6 +204,51 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Columns are found under OpenSim's other namings: short coordinate names, and force
+    /// paths with or without `/forceset` (Moco writes `/soleus_r/activation` for a model whose
+    /// muscles sit at the top level).
+    #[test]
+    fn column_names_match_across_namings() {
+        let t = Trajectory {
+            name: String::new(),
+            in_degrees: false,
+            time: vec![0.0],
+            labels: vec![
+                "knee_angle_r".into(),
+                "/soleus_r/activation".into(),
+                "/forceset/tib_ant_r".into(),
+            ],
+            values: vec![vec![1.0, 2.0, 3.0]],
+        };
+        assert_eq!(
+            t.column_index("/jointset/knee_r/knee_angle_r/value"),
+            Some(0)
+        );
+        assert_eq!(t.column_index("/forceset/soleus_r/activation"), Some(1));
+        assert_eq!(t.column_index("/tib_ant_r"), Some(2));
+        assert_eq!(t.column_index("/forceset/soleus_l/activation"), None);
+        assert_eq!(t.column_index("/jointset/knee_r/knee_angle_r/speed"), None);
+    }
+
+    /// The derivative is the secant slope over a sample's neighbours (one-sided at the ends):
+    /// exact for a line on any grid.
+    #[test]
+    fn derivative_of_samples() {
+        let t = [0.0, 0.1, 0.3, 0.4];
+        let line: Vec<f64> = t.iter().map(|x| 2.0 * x + 1.0).collect();
+        for d in derivative(&t, &line) {
+            assert!((d - 2.0).abs() < 1e-12);
+        }
+        let quad: Vec<f64> = t.iter().map(|x| x * x).collect();
+        let d = derivative(&t, &quad);
+        // (0.09 − 0)/0.3 = 0.3 at t = 0.1: the secant slope, which equals 2t only on a
+        // symmetric stencil (t = 0.3: (0.16 − 0.01)/0.3 = 0.5 ≠ 0.6).
+        assert!(
+            (d[1] - 0.3).abs() < 1e-12 && (d[2] - 0.5).abs() < 1e-12,
+            "{d:?}"
+        );
+    }
 
     #[test]
     fn tables_and_atomic_write() {

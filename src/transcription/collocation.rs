@@ -394,6 +394,34 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             .map(|i| l.state_name(i))
             .chain((0..l.nu).map(|i| l.control_name(i)))
             .collect();
+        // A derivative control (`…/accel`) missing from the table, as in solutions of explicit
+        // dynamics, is the time derivative of its `…/speed` column when that one is there.
+        let mut derived = None;
+        let missing: Vec<(&str, usize)> = (0..l.nu)
+            .filter(|&i| self.dynamics.control_is_derivative(i))
+            .filter_map(|i| {
+                let n = l.control_name(i);
+                let speed = format!("{}/speed", n.strip_suffix("/accel")?);
+                traj.column_index(n)
+                    .is_none()
+                    .then(|| traj.column_index(&speed))
+                    .flatten()
+                    .map(|c| (n, c))
+            })
+            .collect();
+        if !missing.is_empty() && traj.time.len() >= 3 {
+            let mut t = traj.clone();
+            for (n, c) in &missing {
+                let col: Vec<f64> = traj.values.iter().map(|r| r[*c]).collect();
+                let d = crate::trajectory::derivative(&traj.time, &col);
+                t.labels.push((*n).to_string());
+                for (row, v) in t.values.iter_mut().zip(d) {
+                    row.push(v);
+                }
+            }
+            derived = Some(t);
+        }
+        let traj = derived.as_ref().unwrap_or(traj);
         let cols: Vec<Option<usize>> = names.iter().map(|n| traj.column_index(n)).collect();
         if cols.iter().all(Option::is_none) {
             return Err(TranscriptionError::Guess(

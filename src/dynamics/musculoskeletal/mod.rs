@@ -485,8 +485,27 @@ impl MuscleDriven {
         )
     }
 
+    /// Each muscle's metabolic rate (W) at `(x, u)` into `out` (model order); the whole-body
+    /// rate is their sum plus the basal rate. Empty when no metabolics model is attached.
+    pub fn muscle_metabolic_rates(&self, x: &[f64], u: &[f64], out: &mut Vec<f64>) {
+        out.clear();
+        let Some(met) = &self.metabolics else { return };
+        self.metabolic_rate_with(met, x, u, Some(out));
+    }
+
     /// Whole-body metabolic rate (W) at `(x, u)`.
     fn metabolic_rate<T: Real>(&self, met: &Bhargava2004, x: &[T], u: &[T]) -> T {
+        self.metabolic_rate_with(met, x, u, None)
+    }
+
+    /// [`Self::metabolic_rate`], also pushing each muscle's rate (as `f64`) into `each`.
+    fn metabolic_rate_with<T: Real>(
+        &self,
+        met: &Bhargava2004,
+        x: &[T],
+        u: &[T],
+        mut each: Option<&mut Vec<f64>>,
+    ) -> T {
         let m = &*self.model;
         let (nq, nm, na) = (m.nq(), m.nm(), m.actuators.len());
         scratch::with(
@@ -509,7 +528,11 @@ impl MuscleDriven {
                 let mut total = T::c(met.basal_rate(m.skeleton.total_mass()));
                 for (i, mu) in m.muscles.muscles.iter().enumerate() {
                     let o = &w.muscles.outputs[i];
-                    total += met.rates(i, u[i], o, mu.params.max_isometric_force).total;
+                    let r = met.rates(i, u[i], o, mu.params.max_isometric_force).total;
+                    if let Some(e) = each.as_deref_mut() {
+                        e.push(r.re());
+                    }
+                    total += r;
                 }
                 total
             },
