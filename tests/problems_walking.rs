@@ -76,7 +76,11 @@ fn moco_example_files_run() {
         return;
     }
     run_coarse("problems/moco2d/track.toml", &[], &[]);
-    run_coarse("problems/moco2d/track_metabolic.toml", &[], &["metabolics.sto"]);
+    run_coarse(
+        "problems/moco2d/track_metabolic.toml",
+        &[],
+        &["metabolics.sto"],
+    );
     let guess = root().join("results/gait2d/sinew/tracking_solution.sto");
     assert!(guess.is_file(), "{} missing", guess.display());
     run_coarse("problems/moco2d/predict.toml", &[], &[]);
