@@ -148,15 +148,7 @@ fn structured_hessian_equals_whole_point_hyper_duals() {
 #[test]
 fn structured_hessian_equals_whole_point_hyper_duals_compliant() {
     let Some(m) = model() else { return };
-    let mut m = (*m).clone();
-    for (i, mus) in m.muscles.muscles.iter_mut().enumerate() {
-        mus.params.tendon = [
-            TendonModel::CompliantTendonForce,
-            TendonModel::CompliantFiberLength,
-            TendonModel::Rigid,
-        ][i % 3];
-    }
-    let m = Arc::new(m);
+    let m = compliant_mix(&m);
     let a = tracking_of(m.clone(), 3, true).unwrap();
     let b = tracking_of(m, 3, false).unwrap();
     assert!(a.dynamics().nx() > 38, "compliant tendons add states");
@@ -266,7 +258,15 @@ fn structured_hessian_equals_whole_point_hyper_duals_metabolic() {
     let a = metabolic_prediction(m.clone(), 3, true, false);
     let b = metabolic_prediction(m.clone(), 3, false, false);
     assert_same_hessians(a, b);
-    let mut m = (*m).clone();
+    let m = compliant_mix(&m);
+    let a = metabolic_prediction(m.clone(), 3, true, true);
+    let b = metabolic_prediction(m, 3, false, true);
+    assert_same_hessians(a, b);
+}
+
+/// The model with compliant tendons on two thirds of the muscles (both state choices).
+fn compliant_mix(m: &Model) -> Arc<Model> {
+    let mut m = m.clone();
     for (i, mus) in m.muscles.muscles.iter_mut().enumerate() {
         mus.params.tendon = [
             TendonModel::CompliantTendonForce,
@@ -274,10 +274,7 @@ fn structured_hessian_equals_whole_point_hyper_duals_metabolic() {
             TendonModel::Rigid,
         ][i % 3];
     }
-    let m = Arc::new(m);
-    let a = metabolic_prediction(m.clone(), 3, true, true);
-    let b = metabolic_prediction(m, 3, false, true);
-    assert_same_hessians(a, b);
+    Arc::new(m)
 }
 
 /// Every entry of the structured Hessian `a` equals the whole-point one `b` to 1e-9 relative,

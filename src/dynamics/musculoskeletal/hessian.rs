@@ -442,6 +442,64 @@ impl VectorFunction for OutputsPart<'_> {
     }
 }
 
+/// The chain rule for a muscle-local function `g(z)`, `z = (inputs (ns), y_0 … y_{nk−1})`
+/// with the path quantities `y_k(q_C, v_C)` from the path passes (gradients and Hessians at
+/// `offsets` in `hw.ygrad`, `hw.yhess`): writes `J = ∂z/∂(local ζ)` (`nz × nl`, local ζ =
+/// inputs then `(q_C, v_C)`, `np = 2|C|` of them) into `hw.jac` and, unless `c` is 0, adds
+/// `c (Jᵀ ∇²g J + Σ_k (∂g/∂y_k) ∇²y_k)` to `h` at the columns `hw.idx`.
+fn chain_rule(
+    hw: &mut HessWork,
+    (ns, np, nk): (usize, usize, usize),
+    (og, oh): (usize, usize),
+    (gz, gzz): (&SVector<f64, H>, &SMatrix<f64, H, H>),
+    c: f64,
+    (h, ld): (&mut [f64], usize),
+) {
+    let (nz, nl) = (ns + nk, ns + np);
+    let jac = &mut hw.jac[..nz * nl];
+    jac.iter_mut().for_each(|v| *v = 0.0);
+    for k in 0..ns {
+        jac[k * nl + k] = 1.0;
+    }
+    for k in 0..nk {
+        for t in 0..np {
+            jac[(ns + k) * nl + ns + t] = hw.ygrad[og + k * np + t];
+        }
+    }
+    if c == 0.0 {
+        return;
+    }
+    let loc = &mut hw.loc[..nl * nl];
+    for a in 0..nl {
+        for b in 0..nl {
+            let mut s = 0.0;
+            for p in 0..nz {
+                let jp = jac[p * nl + a];
+                if jp == 0.0 {
+                    continue;
+                }
+                for r in 0..nz {
+                    s += jp * gzz[(p, r)] * jac[r * nl + b];
+                }
+            }
+            loc[a * nl + b] = c * s;
+        }
+    }
+    for k in 0..nk {
+        let gk = c * gz[ns + k];
+        for a in 0..np {
+            for b in 0..np {
+                loc[(ns + a) * nl + ns + b] += gk * hw.yhess[oh + k * np * np + a * np + b];
+            }
+        }
+    }
+    for a in 0..nl {
+        for b in 0..nl {
+            h[hw.idx[a] * ld + hw.idx[b]] += loc[a * nl + b];
+        }
+    }
+}
+
 fn seed(v: f64, slot1: Option<usize>, slot2: Option<usize>) -> HD {
     let mut x = HD::from_re(v);
     if let Some(k) = slot1 {
@@ -572,7 +630,6 @@ impl MuscleDriven {
             let ns = if compliant { 3 } else { 1 };
             let c = &self.plan.coords[i];
             let np = 2 * c.len();
-            let nl = ns + np;
             let nz = ns + 3;
             // Local ζ columns: muscle inputs, then q_C, v_C.
             hw.idx[0] = 2 * nq + i;
@@ -599,47 +656,8 @@ impl MuscleDriven {
             let g = self.muscle_part(i, &z[..nz], mu_i);
             let gz: SVector<f64, H> = g.eps1.unwrap_generic(Const::<H>, U1);
             let gzz: SMatrix<f64, H, H> = g.eps1eps2.unwrap_generic(Const::<H>, Const::<H>);
-            // J = ∂z/∂(local ζ), nz × nl.
-            let (og, oh) = self.plan.offsets[i];
-            let jac = &mut hw.jac[..nz * nl];
-            jac.iter_mut().for_each(|v| *v = 0.0);
-            for k in 0..ns {
-                jac[k * nl + k] = 1.0;
-            }
-            for k in 0..3 {
-                for t in 0..np {
-                    jac[(ns + k) * nl + ns + t] = hw.ygrad[og + k * np + t];
-                }
-            }
-            let loc = &mut hw.loc[..nl * nl];
-            for a in 0..nl {
-                for b in 0..nl {
-                    let mut s = 0.0;
-                    for p in 0..nz {
-                        let jp = jac[p * nl + a];
-                        if jp == 0.0 {
-                            continue;
-                        }
-                        for r in 0..nz {
-                            s += jp * gzz[(p, r)] * jac[r * nl + b];
-                        }
-                    }
-                    loc[a * nl + b] = s;
-                }
-            }
-            for k in 0..3 {
-                let gk = gz[ns + k];
-                for a in 0..np {
-                    for b in 0..np {
-                        loc[(ns + a) * nl + ns + b] += gk * hw.yhess[oh + k * np * np + a * np + b];
-                    }
-                }
-            }
-            for a in 0..nl {
-                for b in 0..nl {
-                    h[hw.idx[a] * ld + hw.idx[b]] += loc[a * nl + b];
-                }
-            }
+            let offsets = self.plan.offsets[i];
+            chain_rule(hw, (ns, np, 3), offsets, (&gz, &gzz), 1.0, (&mut *h, ld));
             if let Some(cm) = c_met {
                 let row = &mut output_jacobian[nc * ld..(nc + 1) * ld];
                 self.metabolic_part(hw, i, k_compliant, x, u, cm, (h, ld), row);
@@ -709,52 +727,12 @@ impl MuscleDriven {
         let g = met.rates(i, z[1], &o, mus.params.max_isometric_force).total;
         let gz: SVector<f64, H> = g.eps1.unwrap_generic(Const::<H>, U1);
         let gzz: SMatrix<f64, H, H> = g.eps1eps2.unwrap_generic(Const::<H>, Const::<H>);
-        let (og, oh) = self.plan.offsets[i];
-        let jac = &mut hw.jac[..nz * nl];
-        jac.iter_mut().for_each(|v| *v = 0.0);
-        for k in 0..ns {
-            jac[k * nl + k] = 1.0;
-        }
-        for k in 0..2 {
-            for t in 0..np {
-                jac[(ns + k) * nl + ns + t] = hw.ygrad[og + k * np + t];
-            }
-        }
+        let offsets = self.plan.offsets[i];
+        chain_rule(hw, (ns, np, 2), offsets, (&gz, &gzz), c, (h, ld));
+        let jac = &hw.jac[..nz * nl];
         for a in 0..nl {
             let d: f64 = (0..nz).map(|p| gz[p] * jac[p * nl + a]).sum();
             row[hw.idx[a]] += d;
-        }
-        if c == 0.0 {
-            return;
-        }
-        let loc = &mut hw.loc[..nl * nl];
-        for a in 0..nl {
-            for b in 0..nl {
-                let mut s = 0.0;
-                for p in 0..nz {
-                    let jp = jac[p * nl + a];
-                    if jp == 0.0 {
-                        continue;
-                    }
-                    for r in 0..nz {
-                        s += jp * gzz[(p, r)] * jac[r * nl + b];
-                    }
-                }
-                loc[a * nl + b] = c * s;
-            }
-        }
-        for k in 0..2 {
-            let gk = c * gz[ns + k];
-            for a in 0..np {
-                for b in 0..np {
-                    loc[(ns + a) * nl + ns + b] += gk * hw.yhess[oh + k * np * np + a * np + b];
-                }
-            }
-        }
-        for a in 0..nl {
-            for b in 0..nl {
-                h[hw.idx[a] * ld + hw.idx[b]] += loc[a * nl + b];
-            }
         }
     }
 
