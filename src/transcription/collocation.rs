@@ -119,6 +119,9 @@ pub(super) struct Workspace {
     pub main: ThreadWorkspace,
     /// Buffers of the extra evaluation threads.
     pub extra: Vec<ThreadWorkspace>,
+    /// Points per thread of the last Hessian's point pass when its threads stored the divided
+    /// output integrands ([`ThreadWorkspace::div`]); 0 when they did not.
+    pub div_per: usize,
 }
 
 /// Buffers of one evaluation thread.
@@ -132,6 +135,9 @@ pub(super) struct ThreadWorkspace {
     pub y: [f64; super::point::MAX_OUTPUTS],
     /// Their Jacobian over the point's inputs (row-major).
     pub yjac: Vec<f64>,
+    /// Per point of this thread's range and per output integral divided by a displacement:
+    /// the integrand `g` and its gradient over `ζ` (from `y` and `yjac`).
+    pub div: Vec<f64>,
 }
 
 impl Default for ThreadWorkspace {
@@ -144,6 +150,7 @@ impl Default for ThreadWorkspace {
             wb: Vec::new(),
             y: [0.0; super::point::MAX_OUTPUTS],
             yjac: Vec::new(),
+            div: Vec::new(),
         }
     }
 }

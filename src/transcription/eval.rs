@@ -310,6 +310,13 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         o
     }
 
+    /// Whether [`Self::point_hessian`] computes the model outputs and their Jacobian.
+    fn outputs_from_structured_hessian(&self) -> bool {
+        self.settings.structured_hessian
+            && self.dynamics.has_residual_hessian()
+            && self.phase.uses_outputs()
+    }
+
     /// Lagrangian Hessian of point `j` into `t.hess`; returns the Hessian's leading size.
     /// `mu` are the per-point dynamics weights, `scale` the goal-slot scales.
     fn point_hessian(
@@ -433,8 +440,16 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         let (t0, tf) = self.times_of(x);
         let nzeta = self.layout.nzeta();
         let per = self.hess_per_point.max(1);
+        let stride = self.divided_output_stride();
+        let store = stride > 0 && self.outputs_from_structured_hessian();
+        if store {
+            t.div.resize(stride * v.len() / per, 0.0);
+        }
         for (k, vp) in v.chunks_mut(per).enumerate() {
             let n = self.point_hessian(x, j0 + k, sl, tf - t0, ms, t);
+            if store {
+                self.store_divided_outputs(t, k, n);
+            }
             let mut e = 0;
             for &(a, b) in &self.pattern.hess {
                 vp[e] = t.hess[a * n + b];
@@ -462,11 +477,14 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         let ms = (&ws.mu[..], &ws.scale[..]);
         let main = &mut ws.main;
         main.fit(size);
+        let stored = per_pt > 0 && self.outputs_from_structured_hessian();
         if threads == 1 || per_pt == 0 {
+            ws.div_per = if stored { n } else { 0 };
             self.hessian_range(x, 0, sl, ms, &mut v[..n * per_pt], main);
             return;
         }
         let per = n.div_ceil(threads);
+        ws.div_per = if stored { per } else { 0 };
         let mut chunks = v[..n * per_pt].chunks_mut(per * per_pt);
         let first = chunks.next().expect("one chunk");
         std::thread::scope(|sc| {

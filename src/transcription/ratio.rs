@@ -9,11 +9,13 @@
 //!
 //! The terms that stay within one point (`∂²/∂ζ²`, `∂²/∂ζ∂T`) go through the point Hessians
 //! with the integrand weight scaled by `1/D`; this file adds the couplings with `D`. An
-//! effort's `∇g_j` is analytic and touches its controls only; an output integrand's comes
-//! from a first-order pass over the point's goals and may touch every input of the point.
+//! effort's `∇g_j` is analytic and touches its controls only. An output integrand's,
+//! `Σ_k c_k ∇y_k`, may touch every input of the point: the structured point Hessians have the
+//! outputs' Jacobian at hand and store it per point; otherwise a first-order pass over the
+//! point's goals gives it.
 
 use super::assemble::time_cols;
-use super::collocation::Workspace;
+use super::collocation::{ThreadWorkspace, Workspace};
 use super::layout::Layout;
 use super::point::Outputs;
 use super::Collocation;
@@ -111,6 +113,46 @@ pub fn structure(l: &Layout, phase: &CheckedPhase, s: &mut Sparsity) {
 }
 
 impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
+    /// Entries per point of [`ThreadWorkspace::div`]: `(g, ∇g)` per divided output integral.
+    pub(super) fn divided_output_stride(&self) -> usize {
+        let n = divided(&self.phase).filter(|d| d.effort.is_none()).count();
+        n * (1 + self.layout.nzeta())
+    }
+
+    /// After the structured point Hessian of the thread's `k`-th point (leading size `n`):
+    /// each divided output integral's `g = Σ c_i y_i` and `∇g = Σ c_i ∇y_i` into `t.div`, so
+    /// that [`Self::ratio_hessian`] needs no pass of its own over the points.
+    pub(super) fn store_divided_outputs(&self, t: &mut ThreadWorkspace, k: usize, n: usize) {
+        let nzeta = self.layout.nzeta();
+        let stride = self.divided_output_stride();
+        let o0 = self.phase.effort.len() + self.phase.tracking.len();
+        let out = &mut t.div[k * stride..(k + 1) * stride];
+        let ds = divided(&self.phase).filter(|d| d.effort.is_none());
+        for (d, o) in ds.zip(out.chunks_mut(1 + nzeta)) {
+            o.fill(0.0);
+            for &(i, c) in &self.phase.integrals[d.slot - o0].outputs {
+                o[0] += c * t.y[i];
+                for (a, v) in o[1..].iter_mut().enumerate() {
+                    *v += c * t.yjac[i * n + a];
+                }
+            }
+        }
+    }
+
+    /// `(g_j, ∇g_j)` of the `m`-th divided output integral at point `j`, as stored by the last
+    /// Hessian's point pass (only when `ws.div_per > 0`).
+    fn stored_output<'w>(&self, ws: &'w Workspace, m: usize, j: usize) -> &'w [f64] {
+        let per = ws.div_per;
+        let t = if j < per {
+            &ws.main
+        } else {
+            &ws.extra[j / per - 1]
+        };
+        let (stride, w) = (self.divided_output_stride(), 1 + self.layout.nzeta());
+        let base = (j % per) * stride + m * w;
+        &t.div[base..base + w]
+    }
+
     /// Multiplier of each integrand slot: `1/D` for divided goals, else 1.
     pub(super) fn slot_scales(&self, x: &[f64], scale: &mut [f64]) -> EvalResult {
         scale.fill(1.0);
@@ -180,9 +222,21 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         let (t0, tf) = self.times_of(x);
         let (l, nz) = (&self.layout, self.layout.nz());
         let (ng, nzeta) = (self.dims.ng, l.nzeta());
+        let mut m = 0;
         for d in divided(&self.phase) {
             let disp = self.displacement(x, d.state);
-            let (i, qs) = self.integral(x, d, ws);
+            let stored = d.effort.is_none() && ws.div_per > 0;
+            let (i, qs) = if stored {
+                let qs: f64 = (0..l.n_points)
+                    .map(|j| {
+                        let g = self.stored_output(ws, m, j)[0];
+                        self.stencil.points[j].quad * g
+                    })
+                    .sum();
+                ((tf - t0) * qs, qs)
+            } else {
+                self.integral(x, d, ws)
+            };
             let k = -sigma * (tf - t0) / (disp * disp);
             for j in 0..l.n_points {
                 let q = self.stencil.points[j].quad;
@@ -190,6 +244,15 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
                     Some(term) => {
                         for &(c, w) in &term.controls {
                             let h = k * q * dg(term, w, x[j * nz + l.nx + c]);
+                            v[*e] = h;
+                            v[*e + 1] = -h;
+                            *e += 2;
+                        }
+                    }
+                    None if stored => {
+                        let gj = self.stored_output(ws, m, j);
+                        for &ga in &gj[1..] {
+                            let h = k * q * ga;
                             v[*e] = h;
                             v[*e + 1] = -h;
                             *e += 2;
@@ -218,6 +281,7 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             let h = 2.0 * sigma * i / (disp * disp * disp);
             v[*e..*e + 3].copy_from_slice(&[h, h, -h]);
             *e += 3;
+            m += usize::from(d.effort.is_none());
         }
     }
 }
