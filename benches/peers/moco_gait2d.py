@@ -128,18 +128,25 @@ def solver_settings(solver):
     return out
 
 
-def build_tracking(intervals):
+def new_track(name, model, state_weight):
+    """A MocoTrack of the 6 Hz low-passed reference coordinates and their speeds, with the
+    tracked states as the guess (as Moco's example2DWalking and its metabolic variant)."""
     track = osim.MocoTrack()
-    track.setName("gaitTracking")
-    track.setModel(osim.ModelProcessor(MODEL))
+    track.setName(name)
+    track.setModel(osim.ModelProcessor(model))
     # Build the processor step by step: a chained temporary (`A | B`) crashes SWIG in 4.6.
     ref = osim.TableProcessor(REF_COORDS)
     ref.append(osim.TabOpLowPassFilter(6))
     track.setStatesReference(ref)
-    track.set_states_global_tracking_weight(1.0)
+    track.set_states_global_tracking_weight(state_weight)
     track.set_allow_unused_references(True)
     track.set_track_reference_position_derivatives(True)
     track.set_apply_tracked_states_to_guess(True)
+    return track
+
+
+def build_tracking(intervals):
+    track = new_track("gaitTracking", MODEL, 1.0)
     track.set_control_effort_weight(10.0)
     study = track.initialize()
     problem = study.updProblem()
@@ -183,16 +190,7 @@ def build_metabolic_tracking(intervals):
             met.addMuscle(m.getName(), osim.Muscle.safeDownCast(model.getComponent(m.getAbsolutePathString())))
     model.addComponent(met)
     model.finalizeConnections()
-    track = osim.MocoTrack()
-    track.setName("gaitTrackingMetCost")
-    track.setModel(osim.ModelProcessor(model))
-    ref = osim.TableProcessor(REF_COORDS)
-    ref.append(osim.TabOpLowPassFilter(6))
-    track.setStatesReference(ref)
-    track.set_states_global_tracking_weight(30.0)
-    track.set_allow_unused_references(True)
-    track.set_track_reference_position_derivatives(True)
-    track.set_apply_tracked_states_to_guess(True)
+    track = new_track("gaitTrackingMetCost", model, 30.0)
     study = track.initialize()
     problem = study.updProblem()
     goal, pairs = symmetry_goal(osim.Model(MODEL))
