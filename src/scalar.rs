@@ -11,9 +11,10 @@
 
 use nalgebra::RealField;
 pub use num_dual::DualNum;
+use num_dual::{Dual2SVec64, Dual2_64, Dual64, DualSVec64, HyperDual64, HyperDualSVec64};
 
 /// A real scalar: `f64` or a forward-mode dual number over `f64`.
-pub trait Real: RealField + DualNum<f64> + Copy {
+pub trait Real: RealField + DualNum<f64> + Copy + RefArith {
     /// Lift an `f64` constant into this scalar type (derivative parts zero).
     #[inline]
     fn c(v: f64) -> Self {
@@ -21,7 +22,151 @@ pub trait Real: RealField + DualNum<f64> + Copy {
     }
 }
 
-impl<T: RealField + DualNum<f64> + Copy> Real for T {}
+impl<T: RealField + DualNum<f64> + Copy + RefArith> Real for T {}
+
+/// Arithmetic on borrowed operands.
+///
+/// A second-order dual number of the structured Hessian (`HyperDualSVec64<6, 6>`) is 49
+/// `f64`s wide, and `a * b` on `Copy` values makes the caller copy both operands into the
+/// (not inlined) operator, so a third of the evaluation time went into `memmove`. These
+/// methods call num-dual's `&a * &b` operators, which read the operands in place. Hot
+/// generic kernels (spatial algebra, kinematics, RNEA) use them; elsewhere the plain
+/// operators are as good.
+pub trait RefArith: Sized {
+    /// Whether kernels should skip structural zeros for this type (see `ref_arith_sparse`).
+    /// For `f64` and the narrow duals the tests cost more than the arithmetic they save.
+    const SPARSE: bool = false;
+    /// `self · o`
+    fn mul_r(&self, o: &Self) -> Self;
+    /// `self + o`
+    fn add_r(&self, o: &Self) -> Self;
+    /// `self − o`
+    fn sub_r(&self, o: &Self) -> Self;
+    /// `a·b + c·d`
+    #[inline]
+    fn mul2_add(a: &Self, b: &Self, c: &Self, d: &Self) -> Self {
+        a.mul_r(b).add_r(&c.mul_r(d))
+    }
+    /// `a·b − c·d`
+    #[inline]
+    fn mul2_sub(a: &Self, b: &Self, c: &Self, d: &Self) -> Self {
+        a.mul_r(b).sub_r(&c.mul_r(d))
+    }
+    /// `a·b + c·d + e·f`
+    #[inline]
+    fn dot3(a: [&Self; 3], b: [&Self; 3]) -> Self {
+        a[0].mul_r(b[0])
+            .add_r(&a[1].mul_r(b[1]))
+            .add_r(&a[2].mul_r(b[2]))
+    }
+}
+
+impl RefArith for f64 {
+    #[inline]
+    fn mul_r(&self, o: &Self) -> Self {
+        self * o
+    }
+    #[inline]
+    fn add_r(&self, o: &Self) -> Self {
+        self + o
+    }
+    #[inline]
+    fn sub_r(&self, o: &Self) -> Self {
+        self - o
+    }
+}
+
+/// `RefArith` through num-dual's by-reference operators.
+macro_rules! ref_arith {
+    ($([$($g:tt)*] $t:ty),* $(,)?) => {$(
+        impl<$($g)*> RefArith for $t {
+            #[inline]
+            fn mul_r(&self, o: &Self) -> Self {
+                self * o
+            }
+            #[inline]
+            fn add_r(&self, o: &Self) -> Self {
+                self + o
+            }
+            #[inline]
+            fn sub_r(&self, o: &Self) -> Self {
+                self - o
+            }
+        }
+    )*};
+}
+
+/// `RefArith` for the vector dual numbers, which also skips exact constant zeros.
+///
+/// num-dual stores a derivative part as `None` while it is structurally zero, but `0 · x` with
+/// a constant zero gets dense zero parts from `x`, and every later product carries them. Spatial
+/// algebra meets many such zeros (a planar model's rotations and twists have half their entries
+/// zero), so `mul_r` returns a constant zero when either operand is one, and `add_r`/`sub_r`
+/// return the other operand. The result is the same number, with `None` parts where num-dual
+/// would have stored zeros. (One difference: a constant zero times a non-finite number is zero
+/// here, not NaN. These types only serve Hessians, which Ipopt asks for only at points where the
+/// `f64` constraint values were finite; a NaN there is reported with the offending row.)
+macro_rules! ref_arith_sparse {
+    ($([$($g:tt)*] $t:ty { $($part:ident),* }),* $(,)?) => {$(
+        impl<$($g)*> RefArith for $t {
+            const SPARSE: bool = true;
+            #[inline]
+            fn mul_r(&self, o: &Self) -> Self {
+                if is_zero_const(self) || is_zero_const(o) {
+                    Self::from_re(0.0)
+                } else {
+                    self * o
+                }
+            }
+            #[inline]
+            fn add_r(&self, o: &Self) -> Self {
+                if is_zero_const(o) {
+                    *self
+                } else if is_zero_const(self) {
+                    *o
+                } else {
+                    self + o
+                }
+            }
+            #[inline]
+            fn sub_r(&self, o: &Self) -> Self {
+                if is_zero_const(o) {
+                    *self
+                } else {
+                    self - o
+                }
+            }
+        }
+        impl<$($g)*> ZeroConst for $t {
+            #[inline]
+            fn zero_const(&self) -> bool {
+                self.re == 0.0 $(&& self.$part == num_dual::Derivative::none())*
+            }
+        }
+    )*};
+}
+
+/// Whether a dual number is the constant zero (value zero, no derivative parts stored).
+trait ZeroConst {
+    fn zero_const(&self) -> bool;
+}
+
+#[inline]
+fn is_zero_const<T: ZeroConst>(x: &T) -> bool {
+    x.zero_const()
+}
+
+ref_arith_sparse!(
+    [const N: usize] Dual2SVec64<N> { v1, v2 },
+    [const M: usize, const N: usize] HyperDualSVec64<M, N> { eps1, eps2, eps1eps2 },
+);
+
+ref_arith!(
+    [] Dual64,
+    [] Dual2_64,
+    [] HyperDual64,
+    [const N: usize] DualSVec64<N>,
+);
 
 #[cfg(test)]
 mod tests {
@@ -48,5 +193,47 @@ mod tests {
         let _ = HyperDual64::from(1.0);
         let fd2 = (rotated_norm(x + 1e-4) - 2.0 * rotated_norm(x) + rotated_norm(x - 1e-4)) / 1e-8;
         assert!((d2 - fd2).abs() < 1e-4, "{d2} vs {fd2}");
+    }
+
+    /// The structural-zero shortcuts give the same numbers as num-dual's own operators; a
+    /// zero value with derivative parts is not mistaken for a constant zero.
+    #[test]
+    fn sparse_ref_arith_matches_plain_operators() {
+        use nalgebra::{Const, SMatrix};
+        use num_dual::{Derivative, HyperDualSVec64};
+        type H = HyperDualSVec64<2, 2>;
+        let var = |re: f64, i: usize, j: usize| {
+            let mut e1 = SMatrix::<f64, 2, 1>::zeros();
+            let mut e2 = SMatrix::<f64, 1, 2>::zeros();
+            e1[i] = 1.0;
+            e2[j] = 0.5;
+            H::new(
+                re,
+                Derivative::some(e1),
+                Derivative::some(e2),
+                Derivative::some(SMatrix::<f64, 2, 2>::new(0.0, 0.3, -0.2, 0.0)),
+            )
+        };
+        let dense = |x: &H| {
+            let mut v = vec![x.re];
+            v.extend(x.eps1.unwrap_generic(Const::<2>, Const::<1>).iter());
+            v.extend(x.eps2.unwrap_generic(Const::<1>, Const::<2>).iter());
+            v.extend(x.eps1eps2.unwrap_generic(Const::<2>, Const::<2>).iter());
+            v
+        };
+        let cases = [
+            H::from_re(0.0),
+            H::from_re(1.5),
+            var(0.0, 0, 1),
+            var(-0.7, 1, 0),
+        ];
+        for a in &cases {
+            assert_eq!(a.zero_const(), std::ptr::eq(a, &cases[0]));
+            for b in &cases {
+                assert_eq!(dense(&a.mul_r(b)), dense(&(a * b)));
+                assert_eq!(dense(&a.add_r(b)), dense(&(a + b)));
+                assert_eq!(dense(&a.sub_r(b)), dense(&(a - b)));
+            }
+        }
     }
 }

@@ -17,7 +17,7 @@ mod grf;
 
 pub use grf::{ground_reaction, GroundReaction};
 
-use crate::model::skeleton::spatial::{ang, mat3_vec, scale3};
+use crate::model::skeleton::spatial::{ang, crossf, dot3f, mat3_vec, scalef3};
 use crate::model::skeleton::{Skeleton, SkeletonData};
 use crate::scalar::Real;
 use nalgebra::{Vector3, Vector6};
@@ -215,14 +215,23 @@ impl ContactSphere {
         omega: &Vector3<T>,
     ) -> ContactForce<T> {
         let p = &self.params;
-        let n = self.plane.normal.map(T::c);
+        // The plane's normal and point are constants: products with them go through
+        // `dot3f`/`scalef3`, which skip their zero entries.
+        let nf = &self.plane.normal;
+        let n3 = [nf[0], nf[1], nf[2]];
         let r = self.radius;
-        let height = (center - self.plane.point.map(T::c)).dot(&n);
+        let rel = Vector3::from_fn(|i, _| center[i] - self.plane.point[i]);
+        let height = dot3f([&rel[0], &rel[1], &rel[2]], n3);
         let delta = -height + r;
-        let point = center - scale3(&n, -delta * 0.5 + r);
-        let v = vel + omega.cross(&(point - center));
-        let vn = -v.dot(&n); // into the ground
-        let vt = v + scale3(&n, vn);
+        // point − centre = −n (r − δ/2), so ω × (point − centre) = (n × ω)(r − δ/2).
+        let depth = -delta * 0.5 + r;
+        let nd = scalef3(nf, depth);
+        let point = Vector3::from_fn(|i, _| center[i].sub_r(&nd[i]));
+        let nxw = crossf(nf, omega);
+        let v = Vector3::from_fn(|i, _| vel[i].add_r(&nxw[i].mul_r(&depth)));
+        let vn = -dot3f([&v[0], &v[1], &v[2]], n3); // into the ground
+        let nvn = scalef3(nf, vn);
+        let vt = Vector3::from_fn(|i, _| v[i].add_r(&nvn[i]));
         let k = 0.5 * p.stiffness.powf(2.0 / 3.0);
         let cf = p.constant_contact_force;
         let root4 = (delta * delta + cf).sqrt().sqrt(); // (√(δ²+c_f))^{3/2} = root4³
@@ -237,7 +246,8 @@ impl ContactSphere {
         let (us, ud) = (p.static_friction, p.dynamic_friction);
         let mu = sat * ((vrel * vrel + 1.0).recip() * (2.0 * (us - ud)) + ud)
             + vslip * p.viscous_friction;
-        let force = n * fhc - vt * (fhc * mu / vslip);
+        let (nf_c, tang) = (scalef3(nf, fhc), fhc * mu / vslip);
+        let force = Vector3::from_fn(|i, _| nf_c[i].sub_r(&vt[i].mul_r(&tang)));
         ContactForce {
             force,
             point,

@@ -7,7 +7,7 @@
 //! (see [`wrench_at_point`](super::spatial::wrench_at_point)); pass `&[]` for none.
 
 use super::data::SkeletonData;
-use super::spatial::{cross_force, cross_motion, join, scale6};
+use super::spatial::{add6, axpy6, cross_force, cross_motion, dot6, join, sub6};
 use super::{Skeleton, SkeletonError};
 use crate::scalar::Real;
 use nalgebra::{DMatrix, Vector3, Vector6};
@@ -91,19 +91,21 @@ impl Skeleton {
         f_ext: &[Vector6<T>],
     ) {
         let n = &self.nodes[i];
-        let mut a = d.x_parent[i].motion_to_child(&d.a[n.parent])
-            + d.c_j[i]
-            + cross_motion(&d.v[i], &d.v_j[i]);
+        let mut a = add6(
+            &add6(&d.x_parent[i].motion_to_child(&d.a[n.parent]), &d.c_j[i]),
+            &cross_motion(&d.v[i], &d.v_j[i]),
+        );
         let range = n.v_start..n.v_start + n.joint.nv();
         for (sk, ak) in d.s[range.clone()].iter().zip(&vdot[range]) {
-            a += scale6(sk, *ak);
+            axpy6(&mut a, sk, ak);
         }
-        d.a[i] = a;
         let iv = d.inertia[i].mul(&d.v[i]);
-        d.f[i] = d.inertia[i].mul(&a) + cross_force(&d.v[i], &iv);
+        let mut f = add6(&d.inertia[i].mul(&a), &cross_force(&d.v[i], &iv));
+        d.a[i] = a;
         if !f_ext.is_empty() {
-            d.f[i] -= d.x_world[i].force_to_child(&f_ext[i]);
+            f = sub6(&f, &d.x_world[i].force_to_child(&f_ext[i]));
         }
+        d.f[i] = f;
     }
 
     /// Backward pass: `τ = Sᵀf`, accumulating each body's wrench into its parent.
@@ -116,10 +118,10 @@ impl Skeleton {
     fn rnea_backward_body<T: Real>(&self, d: &mut SkeletonData<T>, i: usize) {
         let n = &self.nodes[i];
         for k in n.v_start..n.v_start + n.joint.nv() {
-            d.tau[k] = d.s[k].dot(&d.f[i]);
+            d.tau[k] = dot6(&d.s[k], &d.f[i]);
         }
         let fp = d.x_parent[i].force_to_parent(&d.f[i]);
-        d.f[n.parent] += fp;
+        d.f[n.parent] = add6(&d.f[n.parent], &fp);
     }
 
     /// `out += Jᵀ w`: the generalised force of wrench `w` (ground frame, `[moment about the

@@ -22,7 +22,10 @@
 //! `ω = Σ uₖ θ̇ₖ`, `u̇ₖ = uₖ × Σ_{j>k} uⱼθ̇ⱼ`, `θ̇ = f'(q)q̇`, `θ̈|_{q̈=0} = f''(q)q̇²`; the linear
 //! velocity is `v = Rᵀṗ` with `v̇|_{q̈=0} = −ω×v + Rᵀ Σ tⱼ τⱼ'' q̇²`.
 
-use super::spatial::{axis_rotation, join, mat3_mul, mat3_tr_vec, quat_rotation, scale3, Pose};
+use super::spatial::{
+    axis_rotation, cross3, join, mat3_mul, mat3_tr_vec, mat3_tr_vecf, quat_rotation, scale3,
+    scalef3, Pose,
+};
 use crate::model::function::Function;
 use crate::scalar::Real;
 use nalgebra::{Matrix3, Vector3, Vector6};
@@ -237,11 +240,10 @@ impl JointModel {
         match self {
             JointModel::Weld => (Pose::identity(), Vector6::zeros()),
             JointModel::Revolute(a) => {
-                let a = a.map(T::c);
-                s[0] = join(&a, &z3);
+                s[0] = join(&a.map(T::c), &z3);
                 (
                     Pose {
-                        r: axis_rotation(&a, q[0]),
+                        r: axis_rotation(a, q[0]),
                         p: z3,
                     },
                     Vector6::zeros(),
@@ -308,10 +310,9 @@ fn custom_calc<T: Real>(
         if ax.is_zero() {
             continue;
         }
-        let a = ax.axis.map(T::c);
         let (th, d1, d2q2, c) = ax.eval(q, v);
-        let rk = axis_rotation(&a, th);
-        u[k] = mat3_tr_vec(&r, &a); // r = R_{k+1}..R_2 here
+        let rk = axis_rotation(&ax.axis, th);
+        u[k] = mat3_tr_vecf(&r, &ax.axis); // r = R_{k+1}..R_2 here
         r = mat3_mul(&rk, &r);
         if let Some(c) = c {
             rate[k] = d1 * v[c];
@@ -321,7 +322,7 @@ fn custom_calc<T: Real>(
             col[1] += add[1];
             col[2] += add[2];
             // w_k = sum_{j>k} u_j rate_j is the current omega before adding this axis.
-            bias_w += scale3(&u[k].cross(&omega), rate[k]) + scale3(&u[k], d2q2);
+            bias_w += scale3(&cross3(&u[k], &omega), rate[k]) + scale3(&u[k], d2q2);
             omega += scale3(&u[k], rate[k]);
         }
     }
@@ -329,13 +330,13 @@ fn custom_calc<T: Real>(
     let mut pdot = Vector3::zeros();
     let mut pdd = Vector3::zeros();
     for ax in t.translations.iter().filter(|a| !a.is_zero()) {
-        let a = ax.axis.map(T::c);
+        let a = &ax.axis;
         let (tau, d1, d2q2, c) = ax.eval(q, v);
-        p += scale3(&a, tau);
+        p += scalef3(a, tau);
         if let Some(c) = c {
-            pdot += scale3(&a, d1 * v[c]);
-            pdd += scale3(&a, d2q2);
-            let add = scale3(&mat3_tr_vec(&r, &a), d1);
+            pdot += scalef3(a, d1 * v[c]);
+            pdd += scalef3(a, d2q2);
+            let add = scale3(&mat3_tr_vecf(&r, a), d1);
             let col = &mut s[c];
             col[3] += add[0];
             col[4] += add[1];
@@ -343,6 +344,6 @@ fn custom_calc<T: Real>(
         }
     }
     let lin_v = mat3_tr_vec(&r, &pdot);
-    let bias_v = -omega.cross(&lin_v) + mat3_tr_vec(&r, &pdd);
+    let bias_v = -cross3(&omega, &lin_v) + mat3_tr_vec(&r, &pdd);
     (Pose { r, p }, join(&bias_w, &bias_v))
 }

@@ -5,7 +5,7 @@
 //! `p` has ground position `Rᵢp + oᵢ` and velocity `Rᵢ(v_o + ω × p)`.
 
 use super::data::SkeletonData;
-use super::spatial::{ang, lin, mat3_vec, sandwich, scale6};
+use super::spatial::{add6, ang, axpy6, crossf, lin, mat3_vec, sandwich};
 use super::Skeleton;
 use crate::model::PointKinematics;
 use crate::scalar::Real;
@@ -69,11 +69,11 @@ impl Skeleton {
             let n = &self.nodes[i];
             let (vs, nv) = (n.v_start, n.joint.nv());
             let mut v_j = Vector6::zeros();
-            for (sk, &vk) in d.s[vs..vs + nv].iter().zip(&v[vs..vs + nv]) {
-                v_j += scale6(sk, vk);
+            for (sk, vk) in d.s[vs..vs + nv].iter().zip(&v[vs..vs + nv]) {
+                axpy6(&mut v_j, sk, vk);
             }
+            d.v[i] = add6(&d.x_parent[i].motion_to_child(&d.v[n.parent]), &v_j);
             d.v_j[i] = v_j;
-            d.v[i] = d.x_parent[i].motion_to_child(&d.v[n.parent]) + v_j;
         }
     }
 
@@ -101,7 +101,7 @@ impl Skeleton {
         let mut v_j = Vector6::zeros();
         for (k, sk) in s.iter_mut().enumerate() {
             *sk = co.motion_to_parent_of(sk);
-            v_j += scale6(sk, vj[k]);
+            axpy6(&mut v_j, sk, &vj[k]);
         }
         d.c_j[i] = co.motion_to_parent_of(&c);
         d.v_j[i] = v_j;
@@ -113,7 +113,7 @@ impl Skeleton {
         let p = self.nodes[i].parent;
         d.x_world[i] = d.x_world[p].compose(&d.x_parent[i]);
         if with_v {
-            d.v[i] = d.x_parent[i].motion_to_child(&d.v[p]) + d.v_j[i];
+            d.v[i] = add6(&d.x_parent[i].motion_to_child(&d.v[p]), &d.v_j[i]);
         }
     }
 
@@ -146,14 +146,10 @@ impl Skeleton {
         p: &Vector3<f64>,
     ) -> Vector3<T> {
         let tw = &d.v[body];
-        let (w, v) = (ang(tw), lin(tw));
-        // v + ω × p with p constant.
-        let wxp = Vector3::new(
-            w[1] * p[2] - w[2] * p[1],
-            w[2] * p[0] - w[0] * p[2],
-            w[0] * p[1] - w[1] * p[0],
-        );
-        mat3_vec(&d.x_world[body].r, &(v + wxp))
+        // v + ω × p = v − p × ω with p constant.
+        let pw = crossf(p, &ang(tw));
+        let vp = Vector3::from_fn(|i, _| tw[3 + i].sub_r(&pw[i]));
+        mat3_vec(&d.x_world[body].r, &vp)
     }
 
     /// Twist of body `body` expressed in ground at the ground origin, `[ω; v_O]`.

@@ -65,43 +65,41 @@ impl<T: Real> Pose<T> {
     #[inline]
     pub fn apply_f64(&self, x: &Vector3<f64>) -> Vector3<T> {
         let r = &self.r;
-        Vector3::from_fn(|i, _| r[(i, 0)] * x[0] + r[(i, 1)] * x[1] + r[(i, 2)] * x[2] + self.p[i])
+        Vector3::from_fn(|i, _| {
+            dot3f([&r[(i, 0)], &r[(i, 1)], &r[(i, 2)]], [x[0], x[1], x[2]]).add_r(&self.p[i])
+        })
     }
 
     /// Motion vector from B coordinates to A coordinates.
     #[inline]
     pub fn motion_to_parent(&self, m: &Vector6<T>) -> Vector6<T> {
-        let w = mat3_vec(&self.r, &ang(m));
-        let v = mat3_vec(&self.r, &lin(m)) + self.p.cross(&w);
+        let w = mat3_vec6(&self.r, m, 0);
+        let v = add3(&mat3_vec6(&self.r, m, 3), &cross3(&self.p, &w));
         join(&w, &v)
     }
 
     /// Motion vector from A coordinates to B coordinates.
     #[inline]
     pub fn motion_to_child(&self, m: &Vector6<T>) -> Vector6<T> {
-        let (w, v) = (ang(m), lin(m));
-        join(
-            &mat3_tr_vec(&self.r, &w),
-            &mat3_tr_vec(&self.r, &(v - self.p.cross(&w))),
-        )
+        let pw = cross6(&self.p, m, 0);
+        let v = Vector3::from_fn(|i, _| m[3 + i].sub_r(&pw[i]));
+        join(&mat3_tr_vec6(&self.r, m, 0), &mat3_tr_vec(&self.r, &v))
     }
 
     /// Force vector from B coordinates to A coordinates.
     #[inline]
     pub fn force_to_parent(&self, f: &Vector6<T>) -> Vector6<T> {
-        let fl = mat3_vec(&self.r, &lin(f));
-        let n = mat3_vec(&self.r, &ang(f)) + self.p.cross(&fl);
+        let fl = mat3_vec6(&self.r, f, 3);
+        let n = add3(&mat3_vec6(&self.r, f, 0), &cross3(&self.p, &fl));
         join(&n, &fl)
     }
 
     /// Force vector from A coordinates to B coordinates.
     #[inline]
     pub fn force_to_child(&self, f: &Vector6<T>) -> Vector6<T> {
-        let (n, fl) = (ang(f), lin(f));
-        join(
-            &mat3_tr_vec(&self.r, &(n - self.p.cross(&fl))),
-            &mat3_tr_vec(&self.r, &fl),
-        )
+        let pf = cross6(&self.p, f, 3);
+        let n = Vector3::from_fn(|i, _| f[i].sub_r(&pf[i]));
+        join(&mat3_tr_vec(&self.r, &n), &mat3_tr_vec6(&self.r, f, 3))
     }
 
     /// 6×6 force transform B → A, `[[R, [p]×R], [0, R]]` (its transpose maps motion A → B).
@@ -119,9 +117,19 @@ impl Pose<f64> {
     /// [`Pose::motion_to_parent`] of a motion vector of any scalar (products with `f64`).
     #[inline]
     pub fn motion_to_parent_of<T: Real>(&self, m: &Vector6<T>) -> Vector6<T> {
-        let w = matf_vec(&self.r, &ang(m));
-        let v = matf_vec(&self.r, &lin(m)) + crossf(&self.p, &w);
-        join(&w, &v)
+        let a = &self.r;
+        let w = Vector3::from_fn(|i, _| {
+            dot3f([&m[0], &m[1], &m[2]], [a[(i, 0)], a[(i, 1)], a[(i, 2)]])
+        });
+        let pw = crossf(&self.p, &w);
+        Vector6::from_fn(|i, _| {
+            if i < 3 {
+                w[i]
+            } else {
+                let k = i - 3;
+                dot3f([&m[3], &m[4], &m[5]], [a[(k, 0)], a[(k, 1)], a[(k, 2)]]).add_r(&pw[k])
+            }
+        })
     }
 }
 
@@ -129,33 +137,83 @@ impl Pose<f64> {
 #[inline]
 pub fn sandwich<T: Real>(a: &Pose<f64>, x: &Pose<T>, b: &Pose<f64>) -> Pose<T> {
     // x ∘ b = (R_x R_b, R_x p_b + p_x), then a ∘ (·).
-    let r = Matrix3::from_fn(|i, j| {
-        x.r[(i, 0)] * b.r[(0, j)] + x.r[(i, 1)] * b.r[(1, j)] + x.r[(i, 2)] * b.r[(2, j)]
-    });
-    let p = Vector3::from_fn(|i, _| {
-        x.r[(i, 0)] * b.p[0] + x.r[(i, 1)] * b.p[1] + x.r[(i, 2)] * b.p[2] + x.p[i]
-    });
+    let row = |i: usize| [&x.r[(i, 0)], &x.r[(i, 1)], &x.r[(i, 2)]];
+    let r = Matrix3::from_fn(|i, j| dot3f(row(i), [b.r[(0, j)], b.r[(1, j)], b.r[(2, j)]]));
+    let p = Vector3::from_fn(|i, _| dot3f(row(i), [b.p[0], b.p[1], b.p[2]]).add_r(&x.p[i]));
     Pose {
         r: Matrix3::from_fn(|i, j| {
-            r[(0, j)] * a.r[(i, 0)] + r[(1, j)] * a.r[(i, 1)] + r[(2, j)] * a.r[(i, 2)]
+            dot3f(
+                [&r[(0, j)], &r[(1, j)], &r[(2, j)]],
+                [a.r[(i, 0)], a.r[(i, 1)], a.r[(i, 2)]],
+            )
         }),
-        p: matf_vec(&a.r, &p) + a.p.map(T::c),
+        p: Vector3::from_fn(|i, _| {
+            let v = dot3f(
+                [&p[0], &p[1], &p[2]],
+                [a.r[(i, 0)], a.r[(i, 1)], a.r[(i, 2)]],
+            );
+            if a.p[i] == 0.0 {
+                v
+            } else {
+                v + a.p[i]
+            }
+        }),
     }
 }
 
 /// `a·x` with a constant matrix.
 #[inline]
 pub fn matf_vec<T: Real>(a: &Matrix3<f64>, x: &Vector3<T>) -> Vector3<T> {
-    Vector3::from_fn(|i, _| x[0] * a[(i, 0)] + x[1] * a[(i, 1)] + x[2] * a[(i, 2)])
+    Vector3::from_fn(|i, _| dot3f([&x[0], &x[1], &x[2]], [a[(i, 0)], a[(i, 1)], a[(i, 2)]]))
+}
+
+/// `Aᵀ x` for a constant `x`.
+#[inline]
+pub fn mat3_tr_vecf<T: Real>(a: &Matrix3<T>, x: &Vector3<f64>) -> Vector3<T> {
+    Vector3::from_fn(|i, _| dot3f([&a[(0, i)], &a[(1, i)], &a[(2, i)]], [x[0], x[1], x[2]]))
+}
+
+/// `x t` for a constant `x`: zero entries stay exact constants.
+#[inline]
+pub fn scalef3<T: Real>(x: &Vector3<f64>, t: T) -> Vector3<T> {
+    Vector3::from_fn(|i, _| {
+        if T::SPARSE && x[i] == 0.0 {
+            T::zero()
+        } else {
+            t * x[i]
+        }
+    })
+}
+
+/// `Σ_k c_k x_k` with constant coefficients: zero coefficients are skipped (so structurally
+/// zero entries of rotations and offsets cost nothing), ones are not multiplied.
+#[inline]
+pub fn dot3f<T: Real>(x: [&T; 3], c: [f64; 3]) -> T {
+    if !T::SPARSE {
+        return *x[0] * c[0] + *x[1] * c[1] + *x[2] * c[2];
+    }
+    let mut acc: Option<T> = None;
+    for (xk, &ck) in x.into_iter().zip(&c) {
+        if ck == 0.0 {
+            continue;
+        }
+        let t = if ck == 1.0 { *xk } else { *xk * ck };
+        acc = Some(match acc {
+            None => t,
+            Some(a) => a.add_r(&t),
+        });
+    }
+    acc.unwrap_or_else(T::zero)
 }
 
 /// `p × w` with a constant `p`.
 #[inline]
 pub fn crossf<T: Real>(p: &Vector3<f64>, w: &Vector3<T>) -> Vector3<T> {
+    let w = [&w[0], &w[1], &w[2]];
     Vector3::new(
-        w[2] * p[1] - w[1] * p[2],
-        w[0] * p[2] - w[2] * p[0],
-        w[1] * p[0] - w[0] * p[1],
+        dot3f(w, [0.0, -p[2], p[1]]),
+        dot3f(w, [p[2], 0.0, -p[0]]),
+        dot3f(w, [-p[1], p[0], 0.0]),
     )
 }
 
@@ -163,31 +221,123 @@ pub fn crossf<T: Real>(p: &Vector3<f64>, w: &Vector3<T>) -> Vector3<T> {
 /// dual numbers).
 #[inline]
 pub fn mat3_mul<T: Real>(a: &Matrix3<T>, b: &Matrix3<T>) -> Matrix3<T> {
-    Matrix3::from_fn(|i, j| a[(i, 0)] * b[(0, j)] + a[(i, 1)] * b[(1, j)] + a[(i, 2)] * b[(2, j)])
+    Matrix3::from_fn(|i, j| {
+        T::dot3(
+            [&a[(i, 0)], &a[(i, 1)], &a[(i, 2)]],
+            [&b[(0, j)], &b[(1, j)], &b[(2, j)]],
+        )
+    })
 }
 
 /// `a·x` for a 3×3 matrix, written out.
 #[inline]
 pub fn mat3_vec<T: Real>(a: &Matrix3<T>, x: &Vector3<T>) -> Vector3<T> {
-    Vector3::from_fn(|i, _| a[(i, 0)] * x[0] + a[(i, 1)] * x[1] + a[(i, 2)] * x[2])
+    Vector3::from_fn(|i, _| T::dot3([&a[(i, 0)], &a[(i, 1)], &a[(i, 2)]], [&x[0], &x[1], &x[2]]))
+}
+
+/// `A x` with `x` the three entries of `m` from `k` on (the angular or linear half).
+#[inline]
+fn mat3_vec6<T: Real>(a: &Matrix3<T>, m: &Vector6<T>, k: usize) -> Vector3<T> {
+    Vector3::from_fn(|i, _| {
+        T::dot3(
+            [&a[(i, 0)], &a[(i, 1)], &a[(i, 2)]],
+            [&m[k], &m[k + 1], &m[k + 2]],
+        )
+    })
+}
+
+/// `Aᵀ x` with `x` the three entries of `m` from `k` on.
+#[inline]
+fn mat3_tr_vec6<T: Real>(a: &Matrix3<T>, m: &Vector6<T>, k: usize) -> Vector3<T> {
+    Vector3::from_fn(|i, _| {
+        T::dot3(
+            [&a[(0, i)], &a[(1, i)], &a[(2, i)]],
+            [&m[k], &m[k + 1], &m[k + 2]],
+        )
+    })
+}
+
+/// `a × b` on borrowed entries (nalgebra's `cross` copies each operand it reads).
+#[inline]
+pub fn cross3<T: Real>(a: &Vector3<T>, b: &Vector3<T>) -> Vector3<T> {
+    Vector3::new(
+        T::mul2_sub(&a[1], &b[2], &a[2], &b[1]),
+        T::mul2_sub(&a[2], &b[0], &a[0], &b[2]),
+        T::mul2_sub(&a[0], &b[1], &a[1], &b[0]),
+    )
+}
+
+/// `a × x` with `x` the three entries of `m` from `k` on.
+#[inline]
+fn cross6<T: Real>(a: &Vector3<T>, m: &Vector6<T>, k: usize) -> Vector3<T> {
+    Vector3::new(
+        T::mul2_sub(&a[1], &m[k + 2], &a[2], &m[k + 1]),
+        T::mul2_sub(&a[2], &m[k], &a[0], &m[k + 2]),
+        T::mul2_sub(&a[0], &m[k + 1], &a[1], &m[k]),
+    )
+}
+
+/// `x × y` with `x` from `m` at `k`, `y` from `n` at `l`.
+#[inline]
+fn cross66<T: Real>(m: &Vector6<T>, k: usize, n: &Vector6<T>, l: usize) -> [T; 3] {
+    [
+        T::mul2_sub(&m[k + 1], &n[l + 2], &m[k + 2], &n[l + 1]),
+        T::mul2_sub(&m[k + 2], &n[l], &m[k], &n[l + 2]),
+        T::mul2_sub(&m[k], &n[l + 1], &m[k + 1], &n[l]),
+    ]
+}
+
+#[inline]
+fn add3<T: Real>(a: &Vector3<T>, b: &Vector3<T>) -> Vector3<T> {
+    Vector3::from_fn(|i, _| a[i].add_r(&b[i]))
 }
 
 /// `aᵀ·x` for a 3×3 matrix, written out.
 #[inline]
 pub fn mat3_tr_vec<T: Real>(a: &Matrix3<T>, x: &Vector3<T>) -> Vector3<T> {
-    Vector3::from_fn(|i, _| a[(0, i)] * x[0] + a[(1, i)] * x[1] + a[(2, i)] * x[2])
+    Vector3::from_fn(|i, _| T::dot3([&a[(0, i)], &a[(1, i)], &a[(2, i)]], [&x[0], &x[1], &x[2]]))
 }
 
 /// `v·t` for a 3-vector, written out (avoids nalgebra's generic scaling loop for wide duals).
 #[inline]
 pub fn scale3<T: Real>(v: &Vector3<T>, t: T) -> Vector3<T> {
-    Vector3::new(v[0] * t, v[1] * t, v[2] * t)
+    Vector3::from_fn(|i, _| v[i].mul_r(&t))
 }
 
 /// `v·t` for a spatial vector, written out.
 #[inline]
 pub fn scale6<T: Real>(v: &Vector6<T>, t: T) -> Vector6<T> {
-    Vector6::new(v[0] * t, v[1] * t, v[2] * t, v[3] * t, v[4] * t, v[5] * t)
+    Vector6::from_fn(|i, _| v[i].mul_r(&t))
+}
+
+/// `acc += s · t`, entry by entry on borrowed operands.
+#[inline]
+pub fn axpy6<T: Real>(acc: &mut Vector6<T>, s: &Vector6<T>, t: &T) {
+    for i in 0..6 {
+        acc[i] = acc[i].add_r(&s[i].mul_r(t));
+    }
+}
+
+/// `a + b` on borrowed entries.
+#[inline]
+pub fn add6<T: Real>(a: &Vector6<T>, b: &Vector6<T>) -> Vector6<T> {
+    Vector6::from_fn(|i, _| a[i].add_r(&b[i]))
+}
+
+/// `a − b` on borrowed entries.
+#[inline]
+pub fn sub6<T: Real>(a: &Vector6<T>, b: &Vector6<T>) -> Vector6<T> {
+    Vector6::from_fn(|i, _| a[i].sub_r(&b[i]))
+}
+
+/// `aᵀ b` on borrowed entries.
+#[inline]
+pub fn dot6<T: Real>(a: &Vector6<T>, b: &Vector6<T>) -> T {
+    let mut s = a[0].mul_r(&b[0]);
+    for i in 1..6 {
+        s = s.add_r(&a[i].mul_r(&b[i]));
+    }
+    s
 }
 
 /// Angular (first) half of a spatial vector.
@@ -218,17 +368,31 @@ pub fn skew<T: Real>(a: &Vector3<T>) -> Matrix3<T> {
 /// Motion cross product `m × n` (spatial acceleration of a moving motion vector).
 #[inline]
 pub fn cross_motion<T: Real>(m: &Vector6<T>, n: &Vector6<T>) -> Vector6<T> {
-    let (w, v) = (ang(m), lin(m));
-    let (wn, vn) = (ang(n), lin(n));
-    join(&w.cross(&wn), &(w.cross(&vn) + v.cross(&wn)))
+    let [a0, a1, a2] = cross66(m, 0, n, 0);
+    let (b, c) = (cross66(m, 0, n, 3), cross66(m, 3, n, 0));
+    Vector6::new(
+        a0,
+        a1,
+        a2,
+        b[0].add_r(&c[0]),
+        b[1].add_r(&c[1]),
+        b[2].add_r(&c[2]),
+    )
 }
 
 /// Force cross product `m ×* f`.
 #[inline]
 pub fn cross_force<T: Real>(m: &Vector6<T>, f: &Vector6<T>) -> Vector6<T> {
-    let (w, v) = (ang(m), lin(m));
-    let (n, fl) = (ang(f), lin(f));
-    join(&(w.cross(&n) + v.cross(&fl)), &w.cross(&fl))
+    let (a, b) = (cross66(m, 0, f, 0), cross66(m, 3, f, 3));
+    let [c0, c1, c2] = cross66(m, 0, f, 3);
+    Vector6::new(
+        a[0].add_r(&b[0]),
+        a[1].add_r(&b[1]),
+        a[2].add_r(&b[2]),
+        c0,
+        c1,
+        c2,
+    )
 }
 
 /// Spatial inertia about the body origin (seed eq 2.7) from mass, COM and inertia about the COM.
@@ -272,10 +436,18 @@ impl<T: Real> SpatialInertia<T> {
     /// Momentum-like product `I·m` of a motion vector: `[i ω + h × v; m v − h × ω]`.
     #[inline]
     pub fn mul(&self, mv: &Vector6<T>) -> Vector6<T> {
-        let (w, v) = (ang(mv), lin(mv));
-        join(
-            &(mat3_vec(&self.i, &w) + self.h.cross(&v)),
-            &(scale3(&v, self.m) - self.h.cross(&w)),
+        let (iw, hv, hw) = (
+            mat3_vec6(&self.i, mv, 0),
+            cross6(&self.h, mv, 3),
+            cross6(&self.h, mv, 0),
+        );
+        Vector6::new(
+            iw[0].add_r(&hv[0]),
+            iw[1].add_r(&hv[1]),
+            iw[2].add_r(&hv[2]),
+            mv[3].mul_r(&self.m).sub_r(&hw[0]),
+            mv[4].mul_r(&self.m).sub_r(&hw[1]),
+            mv[5].mul_r(&self.m).sub_r(&hw[2]),
         )
     }
 
@@ -308,28 +480,33 @@ impl<T: Real> SpatialInertia<T> {
 /// takes external forces in.
 #[inline]
 pub fn wrench_at_point<T: Real>(force: &Vector3<T>, point: &Vector3<T>) -> Vector6<T> {
-    join(&point.cross(force), force)
+    join(&cross3(point, force), force)
 }
 
-/// Rotation matrix about a unit `axis` by `angle` (Rodrigues).
+/// Rotation matrix about a constant unit `axis` by `angle` (Rodrigues), written as
+/// `R = 1 + sin θ·[a]× + (cos θ − 1)·(1 − a aᵀ)`: an entry whose coefficients vanish (the axis
+/// row and column of a rotation about a coordinate axis) is an exact constant.
 #[inline]
-pub fn axis_rotation<T: Real>(axis: &Vector3<T>, angle: T) -> Matrix3<T> {
-    // R = cos θ·1 + sin θ·[a]× + (1 − cos θ)·a aᵀ
-    let (s, c) = (angle.sin(), angle.cos());
-    let t = T::one() - c;
-    let (x, y, z) = (axis[0], axis[1], axis[2]);
-    let (tx, ty, tz) = (t * x, t * y, t * z);
-    Matrix3::new(
-        tx * x + c,
-        tx * y - s * z,
-        tx * z + s * y,
-        tx * y + s * z,
-        ty * y + c,
-        ty * z - s * x,
-        tx * z - s * y,
-        ty * z + s * x,
-        tz * z + c,
-    )
+pub fn axis_rotation<T: Real>(axis: &Vector3<f64>, angle: T) -> Matrix3<T> {
+    let (s, cm1) = (angle.sin(), angle.cos() - T::one());
+    let k = Matrix3::new(
+        0.0, -axis[2], axis[1], axis[2], 0.0, -axis[0], -axis[1], axis[0], 0.0,
+    );
+    let p = Matrix3::identity() - axis * axis.transpose();
+    Matrix3::from_fn(|i, j| {
+        let delta = if i == j { 1.0 } else { 0.0 };
+        let (ks, kc) = (k[(i, j)], p[(i, j)]);
+        let mut e = match (ks != 0.0, kc != 0.0) {
+            (false, false) => return T::c(delta),
+            (true, false) => s * ks,
+            (false, true) => cm1 * kc,
+            (true, true) => (s * ks).add_r(&(cm1 * kc)),
+        };
+        if delta != 0.0 {
+            e += delta;
+        }
+        e
+    })
 }
 
 /// Rotation matrix of a quaternion `[w, x, y, z]` (normalised here, so any non-zero
