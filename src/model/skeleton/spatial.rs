@@ -192,18 +192,30 @@ pub fn dot3f<T: Real>(x: [&T; 3], c: [f64; 3]) -> T {
     if !T::SPARSE {
         return *x[0] * c[0] + *x[1] * c[1] + *x[2] * c[2];
     }
-    let mut acc: Option<T> = None;
+    // In-place updates: a wide dual is copied once, into the result, not per term.
+    let mut acc = T::zero();
+    let mut started = false;
     for (xk, &ck) in x.into_iter().zip(&c) {
         if ck == 0.0 {
             continue;
         }
-        let t = if ck == 1.0 { *xk } else { *xk * ck };
-        acc = Some(match acc {
-            None => t,
-            Some(a) => a.add_r(&t),
-        });
+        if !started {
+            acc = *xk;
+            if ck != 1.0 {
+                acc *= ck;
+            }
+            started = true;
+        } else if ck == 1.0 {
+            acc += *xk;
+        } else if ck == -1.0 {
+            acc -= *xk;
+        } else {
+            let mut t = *xk;
+            t *= ck;
+            acc += t;
+        }
     }
-    acc.unwrap_or_else(T::zero)
+    acc
 }
 
 /// `p × w` with a constant `p`.
