@@ -5,7 +5,7 @@
 //! `p` has ground position `Rᵢp + oᵢ` and velocity `Rᵢ(v_o + ω × p)`.
 
 use super::data::SkeletonData;
-use super::spatial::{add6, ang, axpy6, crossf, lin, mat3_vec, sandwich};
+use super::spatial::{add6, ang, axpy6, compose_into, crossf, lin, mat3_vec, sandwich_into};
 use super::Skeleton;
 use crate::model::PointKinematics;
 use crate::scalar::Real;
@@ -105,13 +105,15 @@ impl Skeleton {
         }
         d.c_j[i] = co.motion_to_parent_of(&c);
         d.v_j[i] = v_j;
-        d.x_parent[i] = sandwich(&d.po[i], &xj, &d.co_inv[i]);
+        sandwich_into(&mut d.x_parent[i], &d.po[i], &xj, &d.co_inv[i]);
     }
 
     /// Pose in ground and (optionally) twist of body `i` from its parent's.
     pub(crate) fn propagate_body<T: Real>(&self, d: &mut SkeletonData<T>, i: usize, with_v: bool) {
         let p = self.nodes[i].parent;
-        d.x_world[i] = d.x_world[p].compose(&d.x_parent[i]);
+        // Parents are added before their children, so `p < i`.
+        let (done, rest) = d.x_world.split_at_mut(i);
+        compose_into(&mut rest[0], &done[p], &d.x_parent[i]);
         if with_v {
             d.v[i] = add6(&d.x_parent[i].motion_to_child(&d.v[p]), &d.v_j[i]);
         }

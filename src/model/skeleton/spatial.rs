@@ -39,10 +39,9 @@ impl<T: Real> Pose<T> {
     /// Composition `self ∘ other` (pose of C in A from B in A and C in B).
     #[inline]
     pub fn compose(&self, other: &Pose<T>) -> Pose<T> {
-        Pose {
-            r: mat3_mul(&self.r, &other.r),
-            p: mat3_vec(&self.r, &other.p) + self.p,
-        }
+        let mut out = *self;
+        compose_into(&mut out, self, other);
+        out
     }
 
     /// Inverse transform.
@@ -133,31 +132,37 @@ impl Pose<f64> {
     }
 }
 
-/// `a ∘ x ∘ b` for constant poses `a`, `b` (the joint frames around a joint transform).
+/// `out = a ∘ b` ([`Pose::compose`]) written entry by entry into `out`, so no temporary pose of
+/// wide duals is moved.
 #[inline]
-pub fn sandwich<T: Real>(a: &Pose<f64>, x: &Pose<T>, b: &Pose<f64>) -> Pose<T> {
+pub fn compose_into<T: Real>(out: &mut Pose<T>, a: &Pose<T>, b: &Pose<T>) {
+    for i in 0..3 {
+        let row = [&a.r[(i, 0)], &a.r[(i, 1)], &a.r[(i, 2)]];
+        for j in 0..3 {
+            out.r[(i, j)] = T::dot3(row, [&b.r[(0, j)], &b.r[(1, j)], &b.r[(2, j)]]);
+        }
+        out.p[i] = T::dot3(row, [&b.p[0], &b.p[1], &b.p[2]]).add_r(&a.p[i]);
+    }
+}
+
+/// `out = a ∘ x ∘ b` for constant poses `a`, `b` (the joint frames around a joint transform),
+/// written entry by entry into `out` (a pose of wide duals is kilobytes; no temporary pose is
+/// moved).
+#[inline]
+pub fn sandwich_into<T: Real>(out: &mut Pose<T>, a: &Pose<f64>, x: &Pose<T>, b: &Pose<f64>) {
     // x ∘ b = (R_x R_b, R_x p_b + p_x), then a ∘ (·).
     let row = |i: usize| [&x.r[(i, 0)], &x.r[(i, 1)], &x.r[(i, 2)]];
     let r = Matrix3::from_fn(|i, j| dot3f(row(i), [b.r[(0, j)], b.r[(1, j)], b.r[(2, j)]]));
     let p = Vector3::from_fn(|i, _| dot3f(row(i), [b.p[0], b.p[1], b.p[2]]).add_r(&x.p[i]));
-    Pose {
-        r: Matrix3::from_fn(|i, j| {
-            dot3f(
-                [&r[(0, j)], &r[(1, j)], &r[(2, j)]],
-                [a.r[(i, 0)], a.r[(i, 1)], a.r[(i, 2)]],
-            )
-        }),
-        p: Vector3::from_fn(|i, _| {
-            let v = dot3f(
-                [&p[0], &p[1], &p[2]],
-                [a.r[(i, 0)], a.r[(i, 1)], a.r[(i, 2)]],
-            );
-            if a.p[i] == 0.0 {
-                v
-            } else {
-                v + a.p[i]
-            }
-        }),
+    for i in 0..3 {
+        let ar = [a.r[(i, 0)], a.r[(i, 1)], a.r[(i, 2)]];
+        for j in 0..3 {
+            out.r[(i, j)] = dot3f([&r[(0, j)], &r[(1, j)], &r[(2, j)]], ar);
+        }
+        out.p[i] = dot3f([&p[0], &p[1], &p[2]], ar);
+        if a.p[i] != 0.0 {
+            out.p[i] += a.p[i];
+        }
     }
 }
 
