@@ -61,22 +61,7 @@ pub trait RefArith: Sized {
     }
 }
 
-impl RefArith for f64 {
-    #[inline]
-    fn mul_r(&self, o: &Self) -> Self {
-        self * o
-    }
-    #[inline]
-    fn add_r(&self, o: &Self) -> Self {
-        self + o
-    }
-    #[inline]
-    fn sub_r(&self, o: &Self) -> Self {
-        self - o
-    }
-}
-
-/// `RefArith` through num-dual's by-reference operators.
+/// `RefArith` through the by-reference operators (`f64`'s and num-dual's).
 macro_rules! ref_arith {
     ($([$($g:tt)*] $t:ty),* $(,)?) => {$(
         impl<$($g)*> RefArith for $t {
@@ -162,6 +147,7 @@ ref_arith_sparse!(
 );
 
 ref_arith!(
+    [] f64,
     [] Dual64,
     [] Dual2_64,
     [] HyperDual64,
