@@ -97,7 +97,7 @@ macro_rules! ref_arith_sparse {
             const SPARSE: bool = true;
             #[inline]
             fn mul_r(&self, o: &Self) -> Self {
-                if is_zero_const(self) || is_zero_const(o) {
+                if self.zero_const() || o.zero_const() {
                     Self::from_re(0.0)
                 } else {
                     self * o
@@ -105,9 +105,9 @@ macro_rules! ref_arith_sparse {
             }
             #[inline]
             fn add_r(&self, o: &Self) -> Self {
-                if is_zero_const(o) {
+                if o.zero_const() {
                     *self
-                } else if is_zero_const(self) {
+                } else if self.zero_const() {
                     *o
                 } else {
                     self + o
@@ -115,7 +115,7 @@ macro_rules! ref_arith_sparse {
             }
             #[inline]
             fn sub_r(&self, o: &Self) -> Self {
-                if is_zero_const(o) {
+                if o.zero_const() {
                     *self
                 } else {
                     self - o
@@ -134,11 +134,6 @@ macro_rules! ref_arith_sparse {
 /// Whether a dual number is the constant zero (value zero, no derivative parts stored).
 trait ZeroConst {
     fn zero_const(&self) -> bool;
-}
-
-#[inline]
-fn is_zero_const<T: ZeroConst>(x: &T) -> bool {
-    x.zero_const()
 }
 
 ref_arith_sparse!(

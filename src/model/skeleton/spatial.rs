@@ -166,12 +166,6 @@ pub fn sandwich_into<T: Real>(out: &mut Pose<T>, a: &Pose<f64>, x: &Pose<T>, b: 
     }
 }
 
-/// `a·x` with a constant matrix.
-#[inline]
-pub fn matf_vec<T: Real>(a: &Matrix3<f64>, x: &Vector3<T>) -> Vector3<T> {
-    Vector3::from_fn(|i, _| dot3f([&x[0], &x[1], &x[2]], [a[(i, 0)], a[(i, 1)], a[(i, 2)]]))
-}
-
 /// `Aᵀ x` for a constant `x`.
 #[inline]
 pub fn mat3_tr_vecf<T: Real>(a: &Matrix3<T>, x: &Vector3<f64>) -> Vector3<T> {
@@ -319,12 +313,6 @@ pub fn mat3_tr_vec<T: Real>(a: &Matrix3<T>, x: &Vector3<T>) -> Vector3<T> {
 #[inline]
 pub fn scale3<T: Real>(v: &Vector3<T>, t: T) -> Vector3<T> {
     Vector3::from_fn(|i, _| v[i].mul_r(&t))
-}
-
-/// `v·t` for a spatial vector, written out.
-#[inline]
-pub fn scale6<T: Real>(v: &Vector6<T>, t: T) -> Vector6<T> {
-    Vector6::from_fn(|i, _| v[i].mul_r(&t))
 }
 
 /// `acc += s · t`, entry by entry on borrowed operands.
