@@ -42,6 +42,11 @@ fn ipopt(log: PathBuf) -> IpoptSettings {
     };
     s.options
         .insert("compl_inf_tol".into(), OptionValue::Num(1e-4));
+    // As problems/moco2d/*.toml: MUMPS without its matching-based permutation and scaling
+    // (results/gait2d/README.md, "eighth session"); `--ipopt mumps_permuting_scaling=7`
+    // restores Ipopt's default for an A/B run.
+    s.options
+        .insert("mumps_permuting_scaling".into(), OptionValue::Int(0));
     // `--ipopt NAME=VALUE` (repeatable): an extra raw Ipopt option, for A/B runs.
     let a: Vec<String> = std::env::args().collect();
     for w in a.windows(2).filter(|w| w[0] == "--ipopt") {
