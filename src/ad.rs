@@ -108,6 +108,28 @@ pub fn hessian<F: ScalarFunction>(f: &F, z: &[f64], grad: &mut [f64], hess: &mut
     value
 }
 
+/// Inputs seeded together in one pass of [`AdWorkspace::jacobian_seeded`].
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct SeedGroup {
+    /// At most [`JAC_CHUNK`] input indices.
+    pub inputs: Vec<usize>,
+    /// Evaluate the light function in this pass.
+    pub light: bool,
+}
+
+impl SeedGroup {
+    /// `inputs` in order, [`JAC_CHUNK`] per group.
+    pub fn pack(inputs: &[usize], light: bool) -> Vec<SeedGroup> {
+        inputs
+            .chunks(JAC_CHUNK)
+            .map(|c| SeedGroup {
+                inputs: c.to_vec(),
+                light,
+            })
+            .collect()
+    }
+}
+
 /// Reusable buffers for [`AdWorkspace::jacobian`] and [`AdWorkspace::weighted_hessian`]:
 /// after the first call at a given size, evaluations allocate nothing.
 #[derive(Default)]
@@ -162,6 +184,67 @@ impl AdWorkspace {
                     jac[i * n + j] = e[j - start];
                 }
             }
+        }
+    }
+
+    /// Jacobian of `f` from one first-order pass per group of `groups`, for callers that
+    /// know `f`'s pattern: columns of inputs in no group are written as zeros (`f` must not
+    /// depend on them), and a *light* group evaluates `light` instead of `f`. `light` must
+    /// equal `f` on every row outside `skip`; rows in `skip` must not depend on a light
+    /// group's inputs (their entries there are written as zeros and their values are taken
+    /// from the other passes). Values come from an `f64` evaluation of `f` when no pass
+    /// evaluates `f` and `skip` is not empty, or when there are no groups at all.
+    ///
+    /// With a muscle-driven point, the excitations reach only the activation dynamics: their
+    /// passes skip the inverse-dynamics residual, the costly part of each evaluation.
+    #[allow(clippy::too_many_arguments)]
+    pub fn jacobian_seeded<F: VectorFunction, G: VectorFunction>(
+        &mut self,
+        f: &F,
+        light: &G,
+        z: &[f64],
+        groups: &[SeedGroup],
+        skip: std::ops::Range<usize>,
+        value: &mut [f64],
+        jac: &mut [f64],
+    ) {
+        type D = DualSVec64<JAC_CHUNK>;
+        let (n, m) = (f.n_in(), f.n_out());
+        debug_assert_eq!(light.n_out(), m);
+        self.jz.resize(n, D::from_re(0.0));
+        self.jout.resize(m, D::from_re(0.0));
+        for (zd, &v) in self.jz.iter_mut().zip(z) {
+            *zd = D::from_re(v);
+        }
+        jac[..m * n].fill(0.0);
+        let mut exact = skip.is_empty() && !groups.is_empty();
+        for g in groups {
+            debug_assert!(g.inputs.len() <= JAC_CHUNK);
+            for (k, &j) in g.inputs.iter().enumerate() {
+                self.jz[j].eps = Derivative::derivative_generic(Const::<JAC_CHUNK>, U1, k);
+            }
+            if g.light {
+                light.eval(&self.jz, &mut self.jout);
+            } else {
+                f.eval(&self.jz, &mut self.jout);
+                exact = true;
+            }
+            for (i, o) in self.jout.iter().enumerate() {
+                if g.light && skip.contains(&i) {
+                    continue;
+                }
+                value[i] = o.re;
+                let e: SVector<f64, JAC_CHUNK> = o.eps.unwrap_generic(Const::<JAC_CHUNK>, U1);
+                for (k, &j) in g.inputs.iter().enumerate() {
+                    jac[i * n + j] = e[k];
+                }
+            }
+            for &j in &g.inputs {
+                self.jz[j].eps = Derivative::none();
+            }
+        }
+        if !exact {
+            f.eval(z, &mut value[..m]);
         }
     }
 
@@ -302,6 +385,72 @@ mod tests {
         let fd = numdiff::jacobian(|z, o| VectorFunction::eval(&Test, z, o), &z, 3);
         let (e, k) = numdiff::worst_mismatch(&j, &fd);
         assert!(e < 1e-8, "entry {k}: {e}");
+    }
+
+    /// [`Test`] with its row 1 (which reads only z3, z7, z9) replaced by zero.
+    struct TestLight;
+    impl VectorFunction for TestLight {
+        fn n_in(&self) -> usize {
+            11
+        }
+        fn n_out(&self) -> usize {
+            3
+        }
+        fn eval<T: Real>(&self, z: &[T], out: &mut [T]) {
+            VectorFunction::eval(&Test, z, out);
+            out[1] = T::zero();
+        }
+    }
+
+    #[test]
+    fn seeded_jacobian_matches_the_plain_one() {
+        let z = point();
+        let (mut v0, mut j0) = (vec![0.0; 3], vec![0.0; 33]);
+        jacobian(&Test, &z, &mut v0, &mut j0);
+        let heavy = [3, 7, 9];
+        let rest: Vec<usize> = (0..11).filter(|i| !heavy.contains(i)).collect();
+        let mut ws = AdWorkspace::new();
+        let cases = [
+            // Heavy inputs first, then last, then light passes only (values from an f64 pass).
+            [SeedGroup::pack(&heavy, false), SeedGroup::pack(&rest, true)].concat(),
+            [SeedGroup::pack(&rest, true), SeedGroup::pack(&heavy, false)].concat(),
+        ];
+        for groups in &cases {
+            let (mut v, mut j) = (vec![f64::NAN; 3], vec![f64::NAN; 33]);
+            ws.jacobian_seeded(&Test, &TestLight, &z, groups, 1..2, &mut v, &mut j);
+            assert_eq!(v, v0);
+            assert_eq!(j, j0);
+        }
+        // Light passes alone cannot give row 1's derivatives, but the values stay exact and
+        // the other rows' entries are the same.
+        let (mut v, mut j) = (vec![f64::NAN; 3], vec![f64::NAN; 33]);
+        let light = SeedGroup::pack(&(0..11).collect::<Vec<_>>(), true);
+        ws.jacobian_seeded(&Test, &TestLight, &z, &light, 1..2, &mut v, &mut j);
+        assert_eq!(v, v0);
+        assert_eq!((&j[..11], &j[22..]), (&j0[..11], &j0[22..]));
+        assert!(j[11..22].iter().all(|&e| e == 0.0));
+        // Inputs in no group get zero columns; no groups at all still gives the values.
+        let (mut v, mut j) = (vec![f64::NAN; 3], vec![f64::NAN; 33]);
+        ws.jacobian_seeded(
+            &Test,
+            &Test,
+            &z,
+            &SeedGroup::pack(&heavy, false),
+            0..0,
+            &mut v,
+            &mut j,
+        );
+        assert_eq!(v, v0);
+        for (k, (&a, &b)) in j.iter().zip(&j0).enumerate() {
+            assert_eq!(
+                a,
+                if heavy.contains(&(k % 11)) { b } else { 0.0 },
+                "entry {k}"
+            );
+        }
+        ws.jacobian_seeded(&Test, &Test, &z, &[], 0..0, &mut v, &mut j);
+        assert_eq!(v, v0);
+        assert!(j.iter().all(|&e| e == 0.0));
     }
 
     #[test]

@@ -8,7 +8,7 @@ use super::pattern::{PointPattern, SparsityDetection};
 use super::point::PointDims;
 use super::stencil::Stencil;
 use super::{hermite_simpson, trapezoidal, TranscriptionError};
-use crate::ad::AdWorkspace;
+use crate::ad::{AdWorkspace, SeedGroup};
 use crate::nlp::Sparsity;
 use crate::ocp::{Bounds, CheckedPhase, EndVar, Ocp, PhaseDynamics, PhaseTerms, Variable};
 use crate::trajectory::solution::worst_rows;
@@ -186,6 +186,9 @@ pub struct Collocation<D, U> {
     pub(super) ws: Workspace,
     /// Nonzeros inside each point block.
     pub(super) pattern: PointPattern,
+    /// First-order passes of a point's constraint Jacobian
+    /// ([`PointPattern::jacobian_groups`]).
+    pub(super) jac_groups: Vec<SeedGroup>,
     /// Goal index of each integrand output (effort, tracking, output integrals, user).
     pub(super) slots: Vec<usize>,
     /// Per slot: the goal is divided by the duration, so its quadrature weights are `q_j`
@@ -235,6 +238,7 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             hess_per_point: 0,
             hess_squares: Vec::new(),
             pattern: PointPattern::dense(0, 0, false),
+            jac_groups: Vec::new(),
             ws: Workspace::default(),
             slots: Vec::new(),
             per_duration: Vec::new(),
@@ -257,6 +261,10 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         me.guess = me.bounds_guess();
         me.size_workspace();
         me.pattern = me.point_pattern(me.settings.sparsity);
+        let nr = me.phase.residual_names.len();
+        me.jac_groups = me
+            .pattern
+            .jacobian_groups(me.dims.nx, nr, me.layout.nzeta());
         (me.jac, me.jac_src) = assemble::jacobian(&me.layout, &me.stencil, &me.phase, &me.pattern);
         let mayer = me.terms.has_mayer();
         (me.hess, me.hess_per_point, me.hess_squares) =

@@ -257,7 +257,13 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             match jv.as_deref_mut() {
                 Some(jac) => {
                     let jac = &mut jac[k * m * nzeta..(k + 1) * m * nzeta];
-                    ad.jacobian(&f, &zeta[..nzeta], out, jac);
+                    let light = PointFn {
+                        residual: false,
+                        ..self.point_fn(j, Outputs::Constraints)
+                    };
+                    let (groups, nx) = (&self.jac_groups, self.dims.nx);
+                    let skip = nx..nx + self.phase.residual_names.len();
+                    ad.jacobian_seeded(&f, &light, &zeta[..nzeta], groups, skip, out, jac);
                 }
                 None => f.eval(&zeta[..nzeta], out),
             }
