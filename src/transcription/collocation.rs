@@ -109,6 +109,8 @@ pub(super) struct Workspace {
     pub jv: Vec<f64>,
     pub gv: Vec<f64>,
     pub gj: Vec<f64>,
+    /// Per point: the integrands' weighted gradient and duration term (gradient pass).
+    pub gpt: Vec<f64>,
     pub hess: Vec<f64>,
     pub wa: Vec<f64>,
     pub wb: Vec<f64>,
@@ -138,6 +140,9 @@ pub(super) struct ThreadWorkspace {
     /// Per point of this thread's range and per output integral divided by a displacement:
     /// the integrand `g` and its gradient over `ζ` (from `y` and `yjac`).
     pub div: Vec<f64>,
+    /// Integrand values and their Jacobian over `ζ` (gradient pass).
+    pub gv: Vec<f64>,
+    pub gj: Vec<f64>,
 }
 
 impl Default for ThreadWorkspace {
@@ -151,6 +156,8 @@ impl Default for ThreadWorkspace {
             y: [0.0; super::point::MAX_OUTPUTS],
             yjac: Vec::new(),
             div: Vec::new(),
+            gv: Vec::new(),
+            gj: Vec::new(),
         }
     }
 }

@@ -509,38 +509,35 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
     ) -> EvalResult {
         self.slot_scales(x, &mut ws.scale)?;
         grad.fill(0.0);
-        let (t0, tf) = self.times_of(x);
-        let (ng, nzeta) = (self.dims.ng, self.layout.nzeta());
-        let mut dt = 0.0;
-        for j in 0..self.layout.n_points {
-            self.gather(x, j, &mut ws.zeta);
-            let f = self.point_fn(j, Outputs::Goals);
-            ws.ad.jacobian(
-                &f,
-                &ws.zeta[..nzeta],
-                &mut ws.gv[..ng],
-                &mut ws.gj[..ng * nzeta],
-            );
-            let q = self.stencil.points[j].quad;
-            let timed = |k: &usize| !self.per_duration[*k];
-            dt += q
-                * (0..ng)
-                    .filter(timed)
-                    .map(|k| ws.scale[k] * ws.gv[k])
-                    .sum::<f64>();
-            let w = |k: usize| {
-                if self.per_duration[k] {
-                    q
-                } else {
-                    (tf - t0) * q
+        let (n, nzeta) = (self.layout.n_points, self.layout.nzeta());
+        let stride = nzeta + 1;
+        ws.gpt.resize(n * stride, 0.0);
+        let threads = self.settings.threads.clamp(1, n.max(1));
+        let per = n.div_ceil(threads);
+        ws.extra.resize_with(threads.max(2) - 1, Default::default);
+        let size = (ws.zeta.len(), ws.hess.len(), ws.wa.len());
+        let scale = &ws.scale[..];
+        let mut chunks = ws.gpt.chunks_mut(per * stride);
+        let first = chunks.next().expect("one chunk");
+        let main = &mut ws.main;
+        main.fit(size);
+        if threads == 1 {
+            self.goal_gradients(x, 0, scale, first, main);
+        } else {
+            std::thread::scope(|sc| {
+                for (k, (c, t)) in chunks.zip(ws.extra.iter_mut()).enumerate() {
+                    t.fit(size);
+                    sc.spawn(move || self.goal_gradients(x, (k + 1) * per, scale, c, t));
                 }
-            };
-            for a in 0..nzeta {
-                let s: f64 = (0..ng)
-                    .map(|k| w(k) * ws.scale[k] * ws.gj[k * nzeta + a])
-                    .sum();
-                grad[self.layout.col(j, a)] += s;
+                self.goal_gradients(x, 0, scale, first, main);
+            });
+        }
+        let mut dt = 0.0;
+        for (j, g) in ws.gpt.chunks(stride).enumerate() {
+            for (a, &v) in g[..nzeta].iter().enumerate() {
+                grad[self.layout.col(j, a)] += v;
             }
+            dt += g[nzeta];
         }
         for (c, sign) in time_cols(&self.layout) {
             grad[c] += sign * dt;
@@ -548,6 +545,45 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         self.endpoint_gradient(x, grad, ws);
         self.ratio_gradient(x, grad, ws);
         Ok(())
+    }
+
+    /// Points `j0 ..` of [`Self::gradient_ws`]: per point, the weighted integrands' gradient
+    /// over `ζ` and (last) their quadrature-weighted sum, which the duration multiplies.
+    fn goal_gradients(
+        &self,
+        x: &[f64],
+        j0: usize,
+        scale: &[f64],
+        out: &mut [f64],
+        t: &mut ThreadWorkspace,
+    ) {
+        let (t0, tf) = self.times_of(x);
+        let (ng, nzeta) = (self.dims.ng, self.layout.nzeta());
+        t.gv.resize(ng.max(1), 0.0);
+        t.gj.resize(ng * nzeta, 0.0);
+        for (k, o) in out.chunks_mut(nzeta + 1).enumerate() {
+            let j = j0 + k;
+            self.gather(x, j, &mut t.zeta);
+            let f = self.point_fn(j, Outputs::Goals);
+            let (gv, gj) = (&mut t.gv[..ng], &mut t.gj[..ng * nzeta]);
+            t.ad.jacobian(&f, &t.zeta[..nzeta], gv, gj);
+            let q = self.stencil.points[j].quad;
+            let w = |k: usize| {
+                if self.per_duration[k] {
+                    q
+                } else {
+                    (tf - t0) * q
+                }
+            };
+            for (a, v) in o[..nzeta].iter_mut().enumerate() {
+                *v = (0..ng).map(|k| w(k) * scale[k] * t.gj[k * nzeta + a]).sum();
+            }
+            o[nzeta] = q
+                * (0..ng)
+                    .filter(|&k| !self.per_duration[k])
+                    .map(|k| scale[k] * t.gv[k])
+                    .sum::<f64>();
+        }
     }
 
     pub(super) fn hessian_ws(
