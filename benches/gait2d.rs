@@ -7,7 +7,8 @@
 //! (default 50 intervals, `results/gait2d/sinew`). Needs `../shared`. The Moco side:
 //! `benches/peers/moco_gait2d.py`. `-- --scaling` instead times one full derivative
 //! evaluation (f, ∇f, g, Jacobian, Hessian) of the tracking NLP at 25, 50, 100, 200 intervals
-//! and prints the fitted exponent of time vs intervals.
+//! and prints the fitted exponent of time vs intervals; `--prediction` does the same for the
+//! prediction NLP (free duration) at the reference motion.
 
 use sinew::backends::ipopt::{IpoptSettings, IpoptSolver, MuStrategy, OptionValue};
 use sinew::model::import::osim::load_osim;
@@ -154,6 +155,7 @@ fn main() {
 /// exponent.
 fn scaling(dir: &Path) {
     let generic = std::env::args().any(|a| a == "--generic-hessian");
+    let prediction = std::env::args().any(|a| a == "--prediction");
     let model = Arc::new(load_osim(dir.join("2D_gait.osim")).expect("model"));
     let inputs = TrackingInputs {
         coordinates: storage::read(&dir.join("referenceCoordinates.sto")).expect("coords"),
@@ -167,8 +169,14 @@ fn scaling(dir: &Path) {
     let mut pts = Vec::new();
     for n in [25usize, 50, 100, 200] {
         let dynamics = walking::dynamics(model.clone(), &Feet::gait2d()).expect("dynamics");
-        let (phase, reference) =
-            walking::tracking_phase(dynamics, &inputs, &WalkingOptions::gait2d()).expect("phase");
+        let opts = WalkingOptions::gait2d();
+        let (mut phase, reference) =
+            walking::tracking_phase(dynamics, &inputs, &opts).expect("phase");
+        if prediction {
+            let dynamics = walking::dynamics(model.clone(), &Feet::gait2d()).expect("dynamics");
+            phase = walking::prediction_phase(dynamics, 1.2, Bounds::new(0.4, 0.6), &opts)
+                .expect("phase");
+        }
         let settings = CollocationSettings {
             structured_hessian: !generic,
             ..CollocationSettings::new(Scheme::HermiteSimpson, n)
@@ -200,7 +208,8 @@ fn scaling(dir: &Path) {
             "{}",
             serde_json::json!({"intervals": n, "variables": nv, "first_order_s": t_first,
                 "hessian_s": t_hess, "evaluation_s": total,
-                "hessian": if generic { "generic" } else { "structured" }})
+                "hessian": if generic { "generic" } else { "structured" },
+                "problem": if prediction { "prediction" } else { "tracking" }})
         );
         pts.push(((n as f64).ln(), total.ln()));
     }
