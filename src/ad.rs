@@ -138,6 +138,8 @@ pub struct AdWorkspace {
     jout: Vec<DualSVec64<JAC_CHUNK>>,
     hz: Vec<HyperDualSVec64<HESS_CHUNK, HESS_CHUNK>>,
     hout: Vec<HyperDualSVec64<HESS_CHUNK, HESS_CHUNK>>,
+    /// Weights at the duration ([`AdWorkspace::weighted_hessian_timed`]).
+    wt: Vec<f64>,
 }
 
 impl AdWorkspace {
@@ -283,8 +285,9 @@ impl AdWorkspace {
         self.hout.resize(m, HD::from_re(0.0));
         let nb = nt.div_ceil(HESS_CHUNK);
         let mut value = 0.0;
-        let mut pass =
-            |bi, bj| value = self.hessian_pass(f, z, weights, affine_last, (bi, bj), hess);
+        let mut pass = |bi, bj| {
+            value = self.hessian_pass(f, z, weights, affine_last, (bi, bj), (&mut *hess, nt))
+        };
         match blocks {
             Some(p) => p.iter().for_each(|&(bi, bj)| pass(bi, bj)),
             None => (0..nb).for_each(|bi| (bi..nb).for_each(|bj| pass(bi, bj))),
@@ -292,7 +295,68 @@ impl AdWorkspace {
         value
     }
 
-    /// One hyper-dual pass seeding input blocks `bi` (ε₁) and `bj` (ε₂).
+    /// [`Self::weighted_hessian_blocks`] with `affine_last`, from cheaper passes: since `f`
+    /// does not read the duration `T = z[n]` (the last of `z`'s `n + 1` entries) and
+    /// `φ = Σ_i (a_i + b_i T) f_i(z)` is affine in it,
+    ///
+    /// ```text
+    /// ∂²φ/∂z∂z = Σ_i (a_i + b_i T) ∇²f_i,    ∂²φ/∂T∂z = Σ_i b_i ∇f_i,    ∂²φ/∂T² = 0,
+    /// ```
+    ///
+    /// so the `(z, z)` entries come from hyper-dual passes over the block pairs `pairs` of `z`
+    /// alone (`T` unseeded, the weights taken at `T`) and the `T` row, at the inputs `time`,
+    /// from first-order passes ([`JAC_CHUNK`] inputs each). A pair that held an entry only
+    /// because its block also held `T` costs nothing. Writes those entries of the
+    /// `(n + 1) × (n + 1)` row-major `hess` and leaves the others untouched.
+    pub fn weighted_hessian_timed<F: VectorFunction>(
+        &mut self,
+        f: &F,
+        z: &[f64],
+        (a, b): (&[f64], &[f64]),
+        pairs: &[(usize, usize)],
+        time: &[usize],
+        hess: &mut [f64],
+    ) {
+        type HD = HyperDualSVec64<HESS_CHUNK, HESS_CHUNK>;
+        type D = DualSVec64<JAC_CHUNK>;
+        let (n, m) = (f.n_in(), f.n_out());
+        debug_assert_eq!(z.len(), n + 1);
+        let dur = z[n];
+        self.hz.resize(n, HD::from_re(0.0));
+        self.hout.resize(m, HD::from_re(0.0));
+        let mut w = std::mem::take(&mut self.wt);
+        w.clear();
+        w.extend(a.iter().zip(b).map(|(&a, &b)| a + b * dur));
+        for &(bi, bj) in pairs {
+            self.hessian_pass(f, &z[..n], (&w, &[]), false, (bi, bj), (&mut *hess, n + 1));
+        }
+        self.wt = w;
+        self.jz.resize(n, D::from_re(0.0));
+        self.jout.resize(m, D::from_re(0.0));
+        for (zd, &v) in self.jz.iter_mut().zip(z) {
+            *zd = D::from_re(v);
+        }
+        for chunk in time.chunks(JAC_CHUNK) {
+            for (k, &j) in chunk.iter().enumerate() {
+                self.jz[j].eps = Derivative::derivative_generic(Const::<JAC_CHUNK>, U1, k);
+            }
+            f.eval(&self.jz, &mut self.jout);
+            let mut psi = SVector::<f64, JAC_CHUNK>::zeros();
+            for (o, &bi) in self.jout.iter().zip(b) {
+                if bi != 0.0 {
+                    psi += o.eps.unwrap_generic(Const::<JAC_CHUNK>, U1) * bi;
+                }
+            }
+            for (k, &j) in chunk.iter().enumerate() {
+                hess[n * (n + 1) + j] = psi[k];
+                hess[j * (n + 1) + n] = psi[k];
+                self.jz[j].eps = Derivative::none();
+            }
+        }
+    }
+
+    /// One hyper-dual pass seeding input blocks `bi` (ε₁) and `bj` (ε₂) into `hess` (row
+    /// stride `ld`).
     fn hessian_pass<F: VectorFunction>(
         &mut self,
         f: &F,
@@ -300,7 +364,7 @@ impl AdWorkspace {
         (a, b): (&[f64], &[f64]),
         affine_last: bool,
         (bi, bj): (usize, usize),
-        hess: &mut [f64],
+        (hess, ld): (&mut [f64], usize),
     ) -> f64 {
         const H: usize = HESS_CHUNK;
         type HD = HyperDualSVec64<H, H>;
@@ -330,8 +394,8 @@ impl AdWorkspace {
         for r in 0..H.min(nt - bi * H) {
             for c in 0..H.min(nt - bj * H) {
                 let (i, j) = (bi * H + r, bj * H + c);
-                hess[i * nt + j] = h[(r, c)];
-                hess[j * nt + i] = h[(r, c)];
+                hess[i * ld + j] = h[(r, c)];
+                hess[j * ld + i] = h[(r, c)];
             }
         }
         phi.re
@@ -509,5 +573,33 @@ mod tests {
         ws.weighted_hessian_blocks(&Test, &zt, (&a, &b), true, Some(&[(0, last)]), &mut hb);
         assert_eq!(hb[11], h[11]);
         assert!(hb[0].is_nan());
+        // The split form: every z-block pair and every input on the T row gives the same
+        // matrix (T² entry left as it was); only pair (0, 0) and inputs 3, 10 give just those.
+        let nb = 11_usize.div_ceil(HESS_CHUNK);
+        let pairs: Vec<_> = (0..nb).flat_map(|i| (i..nb).map(move |j| (i, j))).collect();
+        let mut ht = vec![0.0; 144];
+        let all: Vec<usize> = (0..11).collect();
+        ws.weighted_hessian_timed(&Test, &zt, (&a, &b), &pairs, &all, &mut ht);
+        for (k, (&x, &y)) in ht.iter().zip(&h).enumerate() {
+            assert!(
+                (x - y).abs() <= 1e-13 * (1.0 + y.abs()),
+                "entry {k}: {x} vs {y}"
+            );
+        }
+        let mut hs = vec![f64::NAN; 144];
+        ws.weighted_hessian_timed(&Test, &zt, (&a, &b), &[(0, 0)], &[3, 10], &mut hs);
+        for (k, &x) in hs.iter().enumerate() {
+            let (r, c) = (k / 12, k % 12);
+            let set = (r < HESS_CHUNK && c < HESS_CHUNK)
+                || (r == 11 && [3, 10].contains(&c))
+                || (c == 11 && [3, 10].contains(&r));
+            assert_eq!(x.is_nan(), !set, "entry ({r}, {c})");
+            if set {
+                assert!(
+                    (x - h[k]).abs() <= 1e-13 * (1.0 + h[k].abs()),
+                    "entry ({r}, {c})"
+                );
+            }
+        }
     }
 }

@@ -382,8 +382,13 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
                 fixed_outputs: tracks_outputs.then_some(&t.y[..ny]),
                 ..f
             };
-            let blocks = Some(&self.pattern.rest[..]);
-            t.ad.weighted_hessian_blocks(&rest, z, (wa, wb), free, blocks, h);
+            let pairs = &self.pattern.rest[..];
+            if free {
+                let time = &self.pattern.rest_time;
+                t.ad.weighted_hessian_timed(&rest, z, (wa, wb), pairs, time, h);
+            } else {
+                t.ad.weighted_hessian_blocks(&rest, z, (wa, wb), false, Some(pairs), h);
+            }
             let ot = tracks_outputs.then(|| self.output_weights(j, &t.y[..ny], (wa, wb), dur));
             let c = ot.as_ref().map_or(&[][..], |o| &o.grad[..ny]);
             if t.yjac.len() < ny * n {

@@ -40,11 +40,14 @@ pub struct PointPattern {
     /// The other pairs holding an entry: their passes skip the dynamics residual (the
     /// expensive part of a muscle-driven point), whose Hessian is zero there.
     pub light: Vec<(usize, usize)>,
-    /// Pairs holding an entry of the Hessian of everything but the residual, the model
-    /// outputs taken as constants: the passes when the dynamics adds the curvature of the
-    /// residual and of the outputs itself
+    /// Pairs of blocks of `ζ` alone holding a `(ζ, ζ)` entry of the Hessian of everything but
+    /// the residual, the model outputs taken as constants: the passes when the dynamics adds
+    /// the curvature of the residual and of the outputs itself
     /// ([`crate::ocp::PhaseDynamics::add_residual_hessian`]).
     pub rest: Vec<(usize, usize)>,
+    /// The inputs coupled to the duration in that Hessian (free time only): its `T` row,
+    /// from first-order passes ([`crate::ad::AdWorkspace::weighted_hessian_timed`]).
+    pub rest_time: Vec<usize>,
 }
 
 impl PointPattern {
@@ -85,7 +88,27 @@ impl PointPattern {
                 (bj * h..((bj + 1) * h).min(nt)).any(|b| mask[a * nt + b] || mask[b * nt + a])
             }),
         };
-        let rest = blocks.iter().copied().filter(|&p| holds(rest, p)).collect();
+        let mut zeta_pairs: Vec<(usize, usize)> =
+            hess.iter().map(|&(a, b)| (b / h, a / h)).collect();
+        zeta_pairs.sort_unstable();
+        zeta_pairs.dedup();
+        // Over `ζ` only: the duration's own row is `rest_time`.
+        let zeta_mask = rest.map(|(m, nt)| (m, nt, nzeta.min(nt)));
+        let holds_zeta = |(bi, bj): (usize, usize)| match zeta_mask {
+            None => true,
+            Some((mask, nt, nz)) => (bi * h..((bi + 1) * h).min(nz)).any(|a| {
+                (bj * h..((bj + 1) * h).min(nz)).any(|b| mask[a * nt + b] || mask[b * nt + a])
+            }),
+        };
+        let rest_pairs = zeta_pairs.into_iter().filter(|&p| holds_zeta(p)).collect();
+        let rest_time = time
+            .iter()
+            .copied()
+            .filter(|&b| match rest {
+                None => true,
+                Some((mask, nt)) => mask[nzeta * nt + b] || mask[b * nt + nzeta],
+            })
+            .collect();
         let (blocks, light) = blocks.into_iter().partition(|&p| holds(residual, p));
         Self {
             jac,
@@ -93,7 +116,8 @@ impl PointPattern {
             time,
             blocks,
             light,
-            rest,
+            rest: rest_pairs,
+            rest_time,
         }
     }
 }
