@@ -140,6 +140,8 @@ pub struct AdWorkspace {
     hout: Vec<HyperDualSVec64<HESS_CHUNK, HESS_CHUNK>>,
     /// Weights at the duration ([`AdWorkspace::weighted_hessian_timed`]).
     wt: Vec<f64>,
+    /// `0, 1, 2, …`: the blocks of [`AdWorkspace::weighted_hessian_blocks`] as input lists.
+    seq: Vec<usize>,
 }
 
 impl AdWorkspace {
@@ -284,15 +286,47 @@ impl AdWorkspace {
         self.hz.resize(nt, HD::from_re(0.0));
         self.hout.resize(m, HD::from_re(0.0));
         let nb = nt.div_ceil(HESS_CHUNK);
+        let seq = std::mem::take(&mut self.seq);
+        let seq = if seq.len() >= nt {
+            seq
+        } else {
+            (0..nt).collect()
+        };
+        let block = |b: usize| &seq[b * HESS_CHUNK..((b + 1) * HESS_CHUNK).min(nt)];
         let mut value = 0.0;
         let mut pass = |bi, bj| {
-            value = self.hessian_pass(f, z, weights, affine_last, (bi, bj), (&mut *hess, nt))
+            let e = (block(bi), block(bj));
+            value = self.hessian_pass(f, z, weights, affine_last, e, (&mut *hess, nt))
         };
         match blocks {
             Some(p) => p.iter().for_each(|&(bi, bj)| pass(bi, bj)),
             None => (0..nb).for_each(|bi| (bi..nb).for_each(|bj| pass(bi, bj))),
         }
+        self.seq = seq;
         value
+    }
+
+    /// The Hessian entries of `φ(z) = Σ_i w_i f_i(z)` (constant weights) between the input
+    /// groups of each pair `(I, J)` of `pairs`, one hyper-dual pass per pair seeding
+    /// `groups[I]` and `groups[J]` (at most [`HESS_CHUNK`] inputs each), into the row-major
+    /// `hess` of row stride `ld` (both triangles). Grouping inputs that couple (an activation
+    /// with its excitation) makes the pairs few where fixed-width blocks would straddle them.
+    pub fn weighted_hessian_groups<F: VectorFunction>(
+        &mut self,
+        f: &F,
+        z: &[f64],
+        w: &[f64],
+        (groups, pairs): (&[Vec<usize>], &[(usize, usize)]),
+        (hess, ld): (&mut [f64], usize),
+    ) {
+        type HD = HyperDualSVec64<HESS_CHUNK, HESS_CHUNK>;
+        let (n, m) = (f.n_in(), f.n_out());
+        self.hz.resize(n, HD::from_re(0.0));
+        self.hout.resize(m, HD::from_re(0.0));
+        for &(gi, gj) in pairs {
+            let e = (&groups[gi][..], &groups[gj][..]);
+            self.hessian_pass(f, &z[..n], (w, &[]), false, e, (&mut *hess, ld));
+        }
     }
 
     /// [`Self::weighted_hessian_blocks`] with `affine_last`, from cheaper passes: since `f`
@@ -303,33 +337,28 @@ impl AdWorkspace {
     /// ∂²φ/∂z∂z = Σ_i (a_i + b_i T) ∇²f_i,    ∂²φ/∂T∂z = Σ_i b_i ∇f_i,    ∂²φ/∂T² = 0,
     /// ```
     ///
-    /// so the `(z, z)` entries come from hyper-dual passes over the block pairs `pairs` of `z`
-    /// alone (`T` unseeded, the weights taken at `T`) and the `T` row, at the inputs `time`,
-    /// from first-order passes ([`JAC_CHUNK`] inputs each). A pair that held an entry only
-    /// because its block also held `T` costs nothing. Writes those entries of the
+    /// so the `(z, z)` entries come from [`Self::weighted_hessian_groups`] over `groups =
+    /// (input groups, pairs)` of `z` alone (`T` unseeded, the weights taken at `T`) and the `T`
+    /// row, at the inputs `time`, from first-order passes ([`JAC_CHUNK`] inputs each). A pair
+    /// that held an entry only because its block also held `T` costs nothing. Writes those entries of the
     /// `(n + 1) × (n + 1)` row-major `hess` and leaves the others untouched.
     pub fn weighted_hessian_timed<F: VectorFunction>(
         &mut self,
         f: &F,
         z: &[f64],
         (a, b): (&[f64], &[f64]),
-        pairs: &[(usize, usize)],
+        groups: (&[Vec<usize>], &[(usize, usize)]),
         time: &[usize],
         hess: &mut [f64],
     ) {
-        type HD = HyperDualSVec64<HESS_CHUNK, HESS_CHUNK>;
         type D = DualSVec64<JAC_CHUNK>;
         let (n, m) = (f.n_in(), f.n_out());
         debug_assert_eq!(z.len(), n + 1);
         let dur = z[n];
-        self.hz.resize(n, HD::from_re(0.0));
-        self.hout.resize(m, HD::from_re(0.0));
         let mut w = std::mem::take(&mut self.wt);
         w.clear();
         w.extend(a.iter().zip(b).map(|(&a, &b)| a + b * dur));
-        for &(bi, bj) in pairs {
-            self.hessian_pass(f, &z[..n], (&w, &[]), false, (bi, bj), (&mut *hess, n + 1));
-        }
+        self.weighted_hessian_groups(f, z, &w, groups, (&mut *hess, n + 1));
         self.wt = w;
         self.jz.resize(n, D::from_re(0.0));
         self.jout.resize(m, D::from_re(0.0));
@@ -355,30 +384,29 @@ impl AdWorkspace {
         }
     }
 
-    /// One hyper-dual pass seeding input blocks `bi` (ε₁) and `bj` (ε₂) into `hess` (row
-    /// stride `ld`).
+    /// One hyper-dual pass seeding inputs `e1` (ε₁) and `e2` (ε₂), at most [`HESS_CHUNK`]
+    /// each, into `hess` (row stride `ld`); `self.hz` holds `n + affine_last` entries.
     fn hessian_pass<F: VectorFunction>(
         &mut self,
         f: &F,
         z: &[f64],
         (a, b): (&[f64], &[f64]),
         affine_last: bool,
-        (bi, bj): (usize, usize),
+        (e1, e2): (&[usize], &[usize]),
         (hess, ld): (&mut [f64], usize),
     ) -> f64 {
         const H: usize = HESS_CHUNK;
         type HD = HyperDualSVec64<H, H>;
         let n = f.n_in();
-        let nt = n + usize::from(affine_last);
-        for (k, zk) in self.hz.iter_mut().enumerate() {
-            let (blk, off) = (k / H, k % H);
-            *zk = HD::from_re(z[k.min(nt - 1)]);
-            if blk == bi {
-                zk.eps1 = Derivative::derivative_generic(Const::<H>, U1, off);
-            }
-            if blk == bj {
-                zk.eps2 = Derivative::derivative_generic(U1, Const::<H>, off);
-            }
+        debug_assert!(e1.len() <= H && e2.len() <= H);
+        for (zk, &v) in self.hz.iter_mut().zip(z) {
+            *zk = HD::from_re(v);
+        }
+        for (off, &k) in e1.iter().enumerate() {
+            self.hz[k].eps1 = Derivative::derivative_generic(Const::<H>, U1, off);
+        }
+        for (off, &k) in e2.iter().enumerate() {
+            self.hz[k].eps2 = Derivative::derivative_generic(U1, Const::<H>, off);
         }
         f.eval(&self.hz[..n], &mut self.hout);
         let mut phi = HD::from_re(0.0);
@@ -391,9 +419,8 @@ impl AdWorkspace {
             phi += w * *o;
         }
         let h: SMatrix<f64, H, H> = phi.eps1eps2.unwrap_generic(Const::<H>, Const::<H>);
-        for r in 0..H.min(nt - bi * H) {
-            for c in 0..H.min(nt - bj * H) {
-                let (i, j) = (bi * H + r, bj * H + c);
+        for (r, &i) in e1.iter().enumerate() {
+            for (c, &j) in e2.iter().enumerate() {
                 hess[i * ld + j] = h[(r, c)];
                 hess[j * ld + i] = h[(r, c)];
             }
@@ -573,13 +600,14 @@ mod tests {
         ws.weighted_hessian_blocks(&Test, &zt, (&a, &b), true, Some(&[(0, last)]), &mut hb);
         assert_eq!(hb[11], h[11]);
         assert!(hb[0].is_nan());
-        // The split form: every z-block pair and every input on the T row gives the same
-        // matrix (T² entry left as it was); only pair (0, 0) and inputs 3, 10 give just those.
-        let nb = 11_usize.div_ceil(HESS_CHUNK);
-        let pairs: Vec<_> = (0..nb).flat_map(|i| (i..nb).map(move |j| (i, j))).collect();
+        // The split form: groups that ignore block boundaries, every pair of them and every
+        // input on the T row give the same matrix (T² entry left as it was); one pair and
+        // inputs 3, 10 give just those entries.
+        let groups = vec![vec![0, 10, 3], vec![7, 9, 1, 2, 6], vec![4, 5, 8]];
+        let pairs: Vec<_> = (0..3).flat_map(|i| (i..3).map(move |j| (i, j))).collect();
         let mut ht = vec![0.0; 144];
         let all: Vec<usize> = (0..11).collect();
-        ws.weighted_hessian_timed(&Test, &zt, (&a, &b), &pairs, &all, &mut ht);
+        ws.weighted_hessian_timed(&Test, &zt, (&a, &b), (&groups, &pairs), &all, &mut ht);
         for (k, (&x, &y)) in ht.iter().zip(&h).enumerate() {
             assert!(
                 (x - y).abs() <= 1e-13 * (1.0 + y.abs()),
@@ -587,10 +615,13 @@ mod tests {
             );
         }
         let mut hs = vec![f64::NAN; 144];
-        ws.weighted_hessian_timed(&Test, &zt, (&a, &b), &[(0, 0)], &[3, 10], &mut hs);
+        let one = (&groups[..], &[(0, 1)][..]);
+        ws.weighted_hessian_timed(&Test, &zt, (&a, &b), one, &[3, 10], &mut hs);
         for (k, &x) in hs.iter().enumerate() {
             let (r, c) = (k / 12, k % 12);
-            let set = (r < HESS_CHUNK && c < HESS_CHUNK)
+            let pair = |r, c| groups[0].contains(&r) && groups[1].contains(&c);
+            let set = pair(r, c)
+                || pair(c, r)
                 || (r == 11 && [3, 10].contains(&c))
                 || (c == 11 && [3, 10].contains(&r));
             assert_eq!(x.is_nan(), !set, "entry ({r}, {c})");

@@ -382,12 +382,12 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
                 fixed_outputs: tracks_outputs.then_some(&t.y[..ny]),
                 ..f
             };
-            let pairs = &self.pattern.rest[..];
+            let groups = (&self.pattern.rest_groups[..], &self.pattern.rest[..]);
             if free {
                 let time = &self.pattern.rest_time;
-                t.ad.weighted_hessian_timed(&rest, z, (wa, wb), pairs, time, h);
+                t.ad.weighted_hessian_timed(&rest, z, (wa, wb), groups, time, h);
             } else {
-                t.ad.weighted_hessian_blocks(&rest, z, (wa, wb), false, Some(pairs), h);
+                t.ad.weighted_hessian_groups(&rest, z, wa, groups, (&mut *h, n));
             }
             let ot = tracks_outputs.then(|| self.output_weights(j, &t.y[..ny], (wa, wb), dur));
             let c = ot.as_ref().map_or(&[][..], |o| &o.grad[..ny]);

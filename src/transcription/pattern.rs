@@ -40,10 +40,14 @@ pub struct PointPattern {
     /// The other pairs holding an entry: their passes skip the dynamics residual (the
     /// expensive part of a muscle-driven point), whose Hessian is zero there.
     pub light: Vec<(usize, usize)>,
-    /// Pairs of blocks of `ζ` alone holding a `(ζ, ζ)` entry of the Hessian of everything but
-    /// the residual, the model outputs taken as constants: the passes when the dynamics adds
-    /// the curvature of the residual and of the outputs itself
-    /// ([`crate::ocp::PhaseDynamics::add_residual_hessian`]).
+    /// Groups of inputs of `ζ` (at most [`crate::ad::HESS_CHUNK`] each) and the pairs of
+    /// groups holding a `(ζ, ζ)` entry of the Hessian of everything but the residual, the
+    /// model outputs taken as constants: the passes when the dynamics adds the curvature of
+    /// the residual and of the outputs itself
+    /// ([`crate::ocp::PhaseDynamics::add_residual_hessian`]). Inputs that couple share a
+    /// group where they fit ([`group_inputs`]).
+    pub rest_groups: Vec<Vec<usize>>,
+    /// Those pairs, as indices into `rest_groups`.
     pub rest: Vec<(usize, usize)>,
     /// The inputs coupled to the duration in that Hessian (free time only): its `T` row,
     /// from first-order passes ([`crate::ad::AdWorkspace::weighted_hessian_timed`]).
@@ -88,19 +92,16 @@ impl PointPattern {
                 (bj * h..((bj + 1) * h).min(nt)).any(|b| mask[a * nt + b] || mask[b * nt + a])
             }),
         };
-        let mut zeta_pairs: Vec<(usize, usize)> =
-            hess.iter().map(|&(a, b)| (b / h, a / h)).collect();
-        zeta_pairs.sort_unstable();
-        zeta_pairs.dedup();
         // Over `ζ` only: the duration's own row is `rest_time`.
-        let zeta_mask = rest.map(|(m, nt)| (m, nt, nzeta.min(nt)));
-        let holds_zeta = |(bi, bj): (usize, usize)| match zeta_mask {
-            None => true,
-            Some((mask, nt, nz)) => (bi * h..((bi + 1) * h).min(nz)).any(|a| {
-                (bj * h..((bj + 1) * h).min(nz)).any(|b| mask[a * nt + b] || mask[b * nt + a])
-            }),
-        };
-        let rest_pairs = zeta_pairs.into_iter().filter(|&p| holds_zeta(p)).collect();
+        let entries: Vec<(usize, usize)> = hess
+            .iter()
+            .copied()
+            .filter(|&(a, b)| match rest {
+                None => true,
+                Some((mask, nt)) => mask[a * nt + b] || mask[b * nt + a],
+            })
+            .collect();
+        let (rest_groups, rest_pairs) = group_inputs(nzeta, &entries, h);
         let rest_time = time
             .iter()
             .copied()
@@ -116,6 +117,7 @@ impl PointPattern {
             time,
             blocks,
             light,
+            rest_groups,
             rest: rest_pairs,
             rest_time,
         }
@@ -141,6 +143,59 @@ impl PointPattern {
         ]
         .concat()
     }
+}
+
+/// Groups of at most `width` inputs for Hessian passes over the symmetric entries `(a, b)`,
+/// and the group pairs `(I, J)`, `I ≤ J`, that hold them. Inputs joined by an entry (the
+/// connected components) go to one group when they fit, split in index order otherwise;
+/// the pieces are packed first-fit, largest first. Inputs in no entry are left out.
+pub(crate) fn group_inputs(
+    n: usize,
+    entries: &[(usize, usize)],
+    width: usize,
+) -> (Vec<Vec<usize>>, Vec<(usize, usize)>) {
+    fn root(p: &mut [usize], mut a: usize) -> usize {
+        while p[a] != a {
+            p[a] = p[p[a]];
+            a = p[a];
+        }
+        a
+    }
+    let mut parent: Vec<usize> = (0..n).collect();
+    let mut used = vec![false; n];
+    for &(a, b) in entries {
+        (used[a], used[b]) = (true, true);
+        let (ra, rb) = (root(&mut parent, a), root(&mut parent, b));
+        parent[ra.max(rb)] = ra.min(rb);
+    }
+    let mut comps: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for a in (0..n).filter(|&a| used[a]) {
+        let r = root(&mut parent, a);
+        comps[r].push(a);
+    }
+    let mut pieces: Vec<Vec<usize>> = comps
+        .iter()
+        .flat_map(|c| c.chunks(width.max(1)).map(<[usize]>::to_vec))
+        .collect();
+    pieces.sort_by_key(|p| std::cmp::Reverse(p.len()));
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    for p in pieces {
+        match groups.iter_mut().find(|g| g.len() + p.len() <= width) {
+            Some(g) => g.extend(p),
+            None => groups.push(p),
+        }
+    }
+    let mut of = vec![usize::MAX; n];
+    for (k, g) in groups.iter().enumerate() {
+        g.iter().for_each(|&a| of[a] = k);
+    }
+    let mut pairs: Vec<(usize, usize)> = entries
+        .iter()
+        .map(|&(a, b)| (of[a].min(of[b]), of[a].max(of[b])))
+        .collect();
+    pairs.sort_unstable();
+    pairs.dedup();
+    (groups, pairs)
 }
 
 /// A small deterministic generator for probe values in `[0, 1)`.
@@ -279,5 +334,44 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             let g = self.guess[col];
             g + (2.0 * r - 1.0) * (1.0 + g.abs())
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::group_inputs;
+
+    #[test]
+    fn coupled_inputs_share_a_group_and_every_entry_has_its_pair() {
+        // Activation i (inputs 0..6) couples with excitation i (inputs 10..16), which
+        // fixed-width blocks of 4 would straddle; 20 stands alone and 7..9 are unused.
+        let mut entries: Vec<(usize, usize)> = (0..6).flat_map(|i| [(i, i), (10 + i, i)]).collect();
+        entries.push((20, 20));
+        let (groups, pairs) = group_inputs(21, &entries, 4);
+        assert!(groups.iter().all(|g| g.len() <= 4));
+        let mut all: Vec<usize> = groups.concat();
+        all.sort_unstable();
+        let mut want: Vec<usize> = (0..6).chain(10..16).chain([20]).collect();
+        want.sort_unstable();
+        assert_eq!(all, want, "each used input in exactly one group");
+        let of = |a: usize| groups.iter().position(|g| g.contains(&a)).unwrap();
+        for i in 0..6 {
+            assert_eq!(
+                of(i),
+                of(10 + i),
+                "activation {i} and its excitation together"
+            );
+        }
+        for &(a, b) in &entries {
+            assert!(pairs.contains(&(of(a).min(of(b)), of(a).max(of(b)))));
+        }
+        // Only diagonal pairs are needed: one pass per group.
+        assert!(pairs.iter().all(|&(i, j)| i == j), "{pairs:?}");
+        assert_eq!(pairs.len(), groups.len());
+        // A component wider than a group is split; its cross pairs are kept.
+        let chain: Vec<(usize, usize)> = (1..6).map(|i| (i, i - 1)).collect();
+        let (groups, pairs) = group_inputs(6, &chain, 4);
+        assert_eq!(groups.len(), 2);
+        assert!(pairs.contains(&(0, 1)) || pairs.contains(&(1, 0)));
     }
 }
