@@ -130,6 +130,20 @@ impl SeedGroup {
     }
 }
 
+/// First-fit packing of input lists into groups of at most `width` inputs, largest first (a
+/// stable sort: equal sizes keep their order); no list is split.
+pub fn pack_first_fit(mut pieces: Vec<Vec<usize>>, width: usize) -> Vec<Vec<usize>> {
+    pieces.sort_by_key(|p| std::cmp::Reverse(p.len()));
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    for p in pieces {
+        match groups.iter_mut().find(|g| g.len() + p.len() <= width) {
+            Some(g) => g.extend(p),
+            None => groups.push(p),
+        }
+    }
+    groups
+}
+
 /// Reusable buffers for [`AdWorkspace::jacobian`] and [`AdWorkspace::weighted_hessian`]:
 /// after the first call at a given size, evaluations allocate nothing.
 #[derive(Default)]

@@ -13,12 +13,23 @@
 //! `φ_j` is differentiated over `(ζ_j, T)` when a time is free (its weights are affine in
 //! `T`, see [`crate::ad::AdWorkspace::weighted_hessian`]) and over `ζ_j` otherwise.
 //!
+//! The constraint Jacobian takes first-order passes over groups of inputs; the passes of
+//! inputs no residual row reads (the excitations, which only the activation dynamics sees)
+//! skip the residual ([`crate::ad::AdWorkspace::jacobian_seeded`]). The goal gradient runs
+//! over threads like the other point passes.
+//!
 //! Hessian passes go over the block pairs of the point pattern ([`super::pattern`]). When the
 //! dynamics supplies its residual's Hessian
 //! ([`crate::ocp::PhaseDynamics::add_residual_hessian`], e.g. the muscle-driven dynamics
 //! assembled from skeleton, path and muscle parts), the passes skip the residual, take the
-//! model outputs `y` as constants, and cover only the pairs where the rest of `φ_j` has
-//! curvature. The dynamics then adds `Σ λ_k ∇²F_k` and, for output-tracking goals
+//! model outputs `y` as constants, and cover only the pairs of input groups where the rest
+//! of `φ_j` has curvature (groups rather than fixed-width blocks, so that an activation and
+//! its excitation share one: [`super::pattern::group_inputs`]). With a free time range that
+//! rest is affine in `T` and does not otherwise read it: its `(T, ζ)` row, the gradient of
+//! `Σ_i b_i f_i` with `b_i` the weights' `T` coefficients (`μ_ji`, `σ q_j`), comes from
+//! first-order passes, and its `(T, T)` entry is zero
+//! ([`crate::ad::AdWorkspace::weighted_hessian_timed`]). The dynamics then adds
+//! `Σ λ_k ∇²F_k` and, for output-tracking goals
 //! `φ_y = Σ_k w_k Σ_i c_ki (y_i − r_ki)²`, also `Σ_i (∂φ_y/∂y_i) ∇²y_i` and the Jacobian
 //! `J = ∂y/∂ζ`, from which the Gauss–Newton part `Jᵀ (∂²φ_y/∂y²) J` (diagonal middle)
 //! follows here. (Tracking goals need a fixed time range, checked in [`crate::ocp`], so the

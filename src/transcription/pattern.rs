@@ -173,18 +173,11 @@ pub(crate) fn group_inputs(
         let r = root(&mut parent, a);
         comps[r].push(a);
     }
-    let mut pieces: Vec<Vec<usize>> = comps
+    let pieces = comps
         .iter()
         .flat_map(|c| c.chunks(width.max(1)).map(<[usize]>::to_vec))
         .collect();
-    pieces.sort_by_key(|p| std::cmp::Reverse(p.len()));
-    let mut groups: Vec<Vec<usize>> = Vec::new();
-    for p in pieces {
-        match groups.iter_mut().find(|g| g.len() + p.len() <= width) {
-            Some(g) => g.extend(p),
-            None => groups.push(p),
-        }
-    }
+    let groups = crate::ad::pack_first_fit(pieces, width);
     let mut of = vec![usize::MAX; n];
     for (k, g) in groups.iter().enumerate() {
         g.iter().for_each(|&a| of[a] = k);

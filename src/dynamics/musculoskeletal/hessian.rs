@@ -229,15 +229,8 @@ fn skeleton_passes(sk: &crate::model::skeleton::Skeleton) -> Vec<SkeletonPass> {
     }
     let mut us = Vec::new();
     units(0, &children, &size, &own, &mut us);
-    // First fit, largest first (the stable sort keeps the tree order among equals).
-    us.sort_by_key(|u| std::cmp::Reverse(u.len()));
-    let mut blocks: Vec<Vec<usize>> = Vec::new();
-    for u in us {
-        match blocks.iter_mut().find(|b| b.len() + u.len() <= H) {
-            Some(b) => b.extend(u),
-            None => blocks.push(u),
-        }
-    }
+    // First fit, largest first (the tree order kept among equals).
+    let blocks = crate::ad::pack_first_fit(us, H);
     // Per body, the coordinates of its chain to the ground.
     let mut chain = vec![vec![false; nv]; nb];
     for &i in pre.iter().skip(1) {
