@@ -24,10 +24,11 @@
 //!   ([`skeleton_passes`]: one leg and the pelvis, never the two legs together);
 //!   S is linear in `w` (`∂S/∂w = M(q) λ`) and `w` never meets `v`, so its `(w, q)` block is the
 //!   Jacobian of `M(q) λ = ID(q, 0, λ) − ID(q, 0, 0)`, from first-order duals;
-//! * the paths take one hyper-dual pass per *packed* set of at most three coordinates (six
-//!   seeded inputs `q_c, v_c`): every muscle whose `C_i` lies inside a pass reads the value,
-//!   gradient and Hessian of its `y_i` there, and only those paths, and the bodies they
-//!   touch, are evaluated;
+//! * the paths take one hyper-dual pass per *packed* set of at most three coordinates `q_c`
+//!   (velocities and λ held constant: a path's geometry depends on `q` alone, so
+//!   `ℓ̇ = ∇ℓ·v` and `ℓ̇(q; λ) = ∇ℓ·λ`, and the velocity entries follow from the `q` ones):
+//!   every muscle whose `C_i` lies inside a pass reads the value, gradient and Hessian of
+//!   its `y_i` there, and only those paths, and the bodies they touch, are evaluated;
 //! * each muscle's `g_i(z)`, `z = (a, s, ṡ, y)`, takes one pass over at most six inputs;
 //! * the chain rule joins them: `∇²Φ_i = Jᵀ ∇²g J + Σ_k (∂g/∂y_k) ∇²y_k`, `J = ∂z/∂ζ`.
 //!
@@ -52,20 +53,26 @@ use nalgebra::{Const, SMatrix, SVector, Vector6, U1};
 use num_dual::{Derivative, HyperDualSVec64};
 use std::collections::BTreeSet;
 
-/// Seeds per hyper-dual pass. Smaller numbers than [`crate::ad::HESS_CHUNK`]'s 8 cost fewer
-/// bytes per operation (49 parts instead of 81), and the passes here are arranged so that few
-/// more are needed: with 6, Moco's 2D model needs 7 skeleton passes (one over the whole body,
-/// four over one leg and the pelvis, two over the torso and the pelvis) and one path pass per
-/// leg. Six is also the widest muscle input `z = (a, s, ṡ, ℓ, ℓ̇, ℓ̇_λ)`.
+/// Seeds per skeleton and muscle hyper-dual pass. Smaller numbers than
+/// [`crate::ad::HESS_CHUNK`]'s 8 cost fewer bytes per operation (49 parts instead of 81), and
+/// the passes here are arranged so that few more are needed: with 6, Moco's 2D model needs 7
+/// skeleton passes (one over the whole body, four over one leg and the pelvis, two over the
+/// torso and the pelvis). Six is also the widest muscle input `z = (a, s, ṡ, ℓ, ℓ̇, ℓ̇_λ)`.
 const H: usize = 6;
 type HD = HyperDualSVec64<H, H>;
 
-/// One hyper-dual pass over path inputs: local ids `c` (q_c) and `nq + c` (v_c).
+/// Coordinates per path pass. A path pass seeds coordinates only (its velocities and λ are
+/// constants, see [`MuscleDriven::path_pass`]), so three cover a leg of Moco's 2D model
+/// (one pass per leg) with 16-part numbers; a path over more coordinates takes block pairs.
+const P: usize = 3;
+type HP = HyperDualSVec64<P, P>;
+
+/// One hyper-dual pass over path coordinates `q_c` (indices into `q`).
 #[derive(Clone, Debug)]
 struct PathPass {
-    /// Inputs seeded in ε₁ (at most [`H`]).
+    /// Coordinates seeded in ε₁ (at most [`P`]).
     e1: Vec<usize>,
-    /// Inputs seeded in ε₂.
+    /// Coordinates seeded in ε₂.
     e2: Vec<usize>,
     /// Muscles read from this pass.
     muscles: Vec<usize>,
@@ -99,7 +106,6 @@ pub(super) struct Plan {
 
 impl Plan {
     pub(super) fn new(model: &Model) -> Self {
-        let nq = model.nq();
         let coords: Vec<Vec<usize>> = (0..model.nm()).map(|i| model.path_coordinates(i)).collect();
         let mut offsets = Vec::with_capacity(coords.len());
         let (mut og, mut oh) = (0, 0);
@@ -115,10 +121,10 @@ impl Plan {
         let mut passes = Vec::new();
         for i in order {
             let c = &coords[i];
-            if 2 * c.len() <= H {
+            if c.len() <= P {
                 let fits = packed
                     .iter_mut()
-                    .find(|(set, _)| set.union(&c.iter().copied().collect()).count() * 2 <= H);
+                    .find(|(set, _)| set.union(&c.iter().copied().collect()).count() <= P);
                 match fits {
                     Some((set, ms)) => {
                         set.extend(c.iter().copied());
@@ -127,9 +133,8 @@ impl Plan {
                     None => packed.push((c.iter().copied().collect(), vec![i])),
                 }
             } else {
-                // A path over more than three coordinates: its own block pairs.
-                let ins: Vec<usize> = c.iter().copied().chain(c.iter().map(|&k| nq + k)).collect();
-                let chunks: Vec<&[usize]> = ins.chunks(H).collect();
+                // A path over more than P coordinates: its own block pairs.
+                let chunks: Vec<&[usize]> = c.chunks(P).collect();
                 for (bi, a) in chunks.iter().enumerate() {
                     for b in &chunks[bi..] {
                         passes.push(PathPass {
@@ -143,11 +148,7 @@ impl Plan {
             }
         }
         for (set, muscles) in packed {
-            let e: Vec<usize> = set
-                .iter()
-                .copied()
-                .chain(set.iter().map(|&k| nq + k))
-                .collect();
+            let e: Vec<usize> = set.into_iter().collect();
             passes.push(PathPass {
                 e1: e.clone(),
                 e2: e,
@@ -260,15 +261,16 @@ fn skeleton_passes(sk: &crate::model::skeleton::Skeleton) -> Vec<SkeletonPass> {
 /// Reusable buffers of one thread.
 pub(super) struct HessWork {
     ad: AdWorkspace,
-    data: crate::model::ModelData<HD>,
     zh: Vec<HD>,
     hs: Vec<f64>,
     mv: Vec<f64>,
     mj: Vec<f64>,
-    qh: Vec<HD>,
-    vh: Vec<HD>,
-    lh: Vec<HD>,
-    tmp: Vec<(HD, HD)>,
+    /// The path passes' kinematics and inputs.
+    pdata: crate::model::skeleton::SkeletonData<HP>,
+    qh: Vec<HP>,
+    vh: Vec<HP>,
+    lh: Vec<HP>,
+    tmp: Vec<(HP, HP)>,
     yval: Vec<[f64; 3]>,
     ygrad: Vec<f64>,
     yhess: Vec<f64>,
@@ -294,15 +296,15 @@ impl HessWork {
         let nl = 4 + 2 * p.coords.iter().map(Vec::len).max().unwrap_or(0);
         Self {
             ad: AdWorkspace::new(),
-            data: m.create_data(),
             zh: vec![HD::from_re(0.0); 2 * nq],
             hs: vec![0.0; 4 * nq * nq],
             mv: vec![0.0; nq],
             mj: vec![0.0; nq * nq],
-            qh: vec![HD::from_re(0.0); nq],
-            vh: vec![HD::from_re(0.0); nq],
-            lh: vec![HD::from_re(0.0); nq],
-            tmp: vec![(HD::from_re(0.0), HD::from_re(0.0)); nm],
+            pdata: m.skeleton.create_data(),
+            qh: vec![HP::from_re(0.0); nq],
+            vh: vec![HP::from_re(0.0); nq],
+            lh: vec![HP::from_re(0.0); nq],
+            tmp: vec![(HP::from_re(0.0), HP::from_re(0.0)); nm],
             yval: vec![[0.0; 3]; nm],
             ygrad: vec![0.0; ng],
             yhess: vec![0.0; nh],
@@ -493,13 +495,18 @@ fn chain_rule(
     }
 }
 
-fn seed(v: f64, slot1: Option<usize>, slot2: Option<usize>) -> HD {
-    let mut x = HD::from_re(v);
+/// A hyper-dual number of value `v`, seeded in the given ε₁ / ε₂ slots.
+fn seed<const N: usize>(
+    v: f64,
+    slot1: Option<usize>,
+    slot2: Option<usize>,
+) -> HyperDualSVec64<N, N> {
+    let mut x = HyperDualSVec64::from_re(v);
     if let Some(k) = slot1 {
-        x.eps1 = Derivative::derivative_generic(Const::<H>, U1, k);
+        x.eps1 = Derivative::derivative_generic(Const::<N>, U1, k);
     }
     if let Some(k) = slot2 {
-        x.eps2 = Derivative::derivative_generic(U1, Const::<H>, k);
+        x.eps2 = Derivative::derivative_generic(U1, Const::<N>, k);
     }
     x
 }
@@ -747,17 +754,22 @@ impl MuscleDriven {
         }
     }
 
-    /// One hyper-dual pass over path inputs; stores `y_i` of the pass's muscles.
+    /// One hyper-dual pass over path coordinates; stores `y_i` of the pass's muscles.
+    ///
+    /// A path's geometry depends on `q` alone, so `ℓ̇(q, v) = ∇ℓ(q)·v` and
+    /// `ℓ̇(q; λ) = ∇ℓ(q)·λ`. The pass seeds only `q_C` (v and λ constants) and reads
+    /// `∂/∂q` and `∂²/∂q²` of all three; the velocity entries follow:
+    /// `∂ℓ̇/∂v = ∇ℓ`, `∂²ℓ̇/∂q∂v = ∇²ℓ`, and every other `v` entry is zero.
     fn path_pass(&self, hw: &mut HessWork, pass: &PathPass, x: &[f64], lambda: &[f64]) {
         let m = &*self.model;
         let nq = m.nq();
         let slot = |e: &[usize], id: usize| e.iter().position(|&k| k == id);
         for c in 0..nq {
             hw.qh[c] = seed(x[c], slot(&pass.e1, c), slot(&pass.e2, c));
-            hw.vh[c] = seed(x[nq + c], slot(&pass.e1, nq + c), slot(&pass.e2, nq + c));
-            hw.lh[c] = HD::from_re(lambda[c]);
+            hw.vh[c] = HP::from_re(x[nq + c]);
+            hw.lh[c] = HP::from_re(lambda[c]);
         }
-        let sk = &mut hw.data.skeleton;
+        let sk = &mut hw.pdata;
         m.skeleton
             .forward_velocities_of(sk, &hw.qh, &hw.vh, &pass.bodies);
         for &i in &pass.muscles {
@@ -769,27 +781,37 @@ impl MuscleDriven {
             let (_, sl) = m.path_length_and_speed(sk, i, &hw.qh, &hw.lh);
             let (l, sv) = hw.tmp[i];
             let c = &self.plan.coords[i];
-            let np = 2 * c.len();
+            let (nc, np) = (c.len(), 2 * c.len());
             let (og, oh) = self.plan.offsets[i];
-            // Position of a pass input in this muscle's (q_C, v_C) list.
-            let local = |id: usize| {
-                let (base, cc) = if id < nq { (0, id) } else { (c.len(), id - nq) };
-                c.iter().position(|&k| k == cc).map(|p| base + p)
-            };
+            let local = |id: usize| c.iter().position(|&k| k == id);
+            let e1l: SVector<f64, P> = l.eps1.unwrap_generic(Const::<P>, U1);
+            let hl: SMatrix<f64, P, P> = l.eps1eps2.unwrap_generic(Const::<P>, Const::<P>);
             for (k, yk) in [l, sv, sl].iter().enumerate() {
                 hw.yval[i][k] = yk.re;
-                let e1: SVector<f64, H> = yk.eps1.unwrap_generic(Const::<H>, U1);
-                let e12: SMatrix<f64, H, H> = yk.eps1eps2.unwrap_generic(Const::<H>, Const::<H>);
+                let e1: SVector<f64, P> = yk.eps1.unwrap_generic(Const::<P>, U1);
+                let e12: SMatrix<f64, P, P> = yk.eps1eps2.unwrap_generic(Const::<P>, Const::<P>);
+                let (g, h) = (
+                    &mut hw.ygrad[og + k * np..og + (k + 1) * np],
+                    &mut hw.yhess[oh + k * np * np..oh + (k + 1) * np * np],
+                );
                 for (p, &id1) in pass.e1.iter().enumerate() {
                     let Some(a) = local(id1) else { continue };
                     if diagonal {
-                        hw.ygrad[og + k * np + a] = e1[p];
+                        g[a] = e1[p];
+                        g[nc + a] = if k == 1 { e1l[p] } else { 0.0 };
                     }
                     for (r, &id2) in pass.e2.iter().enumerate() {
                         let Some(b) = local(id2) else { continue };
                         let v = e12[(p, r)];
-                        hw.yhess[oh + k * np * np + a * np + b] = v;
-                        hw.yhess[oh + k * np * np + b * np + a] = v;
+                        h[a * np + b] = v;
+                        h[b * np + a] = v;
+                        // (q, v) entries: ∇²ℓ for ℓ̇, zero otherwise; (v, v) entries: zero.
+                        let qv = if k == 1 { hl[(p, r)] } else { 0.0 };
+                        for (s, t) in [(a, b), (b, a)] {
+                            h[s * np + nc + t] = qv;
+                            h[(nc + t) * np + s] = qv;
+                            h[(nc + s) * np + nc + t] = 0.0;
+                        }
                     }
                 }
             }
