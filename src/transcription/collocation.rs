@@ -196,6 +196,9 @@ pub struct Collocation<D, U> {
     /// First-order passes of a point's constraint Jacobian
     /// ([`PointPattern::jacobian_groups`]).
     pub(super) jac_groups: Vec<SeedGroup>,
+    /// First-order passes of a point's goal integrands (the objective gradient): the inputs
+    /// they read ([`PointPattern::goals`]).
+    pub(super) goal_groups: Vec<SeedGroup>,
     /// Goal index of each integrand output (effort, tracking, output integrals, user).
     pub(super) slots: Vec<usize>,
     /// Per slot: the goal is divided by the duration, so its quadrature weights are `q_j`
@@ -246,6 +249,7 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             hess_squares: Vec::new(),
             pattern: PointPattern::dense(0, 0, false),
             jac_groups: Vec::new(),
+            goal_groups: Vec::new(),
             ws: Workspace::default(),
             slots: Vec::new(),
             per_duration: Vec::new(),
@@ -272,6 +276,7 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         me.jac_groups = me
             .pattern
             .jacobian_groups(me.dims.nx, nr, me.layout.nzeta());
+        me.goal_groups = SeedGroup::pack(&me.pattern.goals, false);
         (me.jac, me.jac_src) = assemble::jacobian(&me.layout, &me.stencil, &me.phase, &me.pattern);
         let mayer = me.terms.has_mayer();
         (me.hess, me.hess_per_point, me.hess_squares) =

@@ -15,8 +15,9 @@
 //!
 //! The constraint Jacobian takes first-order passes over groups of inputs; the passes of
 //! inputs no residual row reads (the excitations, which only the activation dynamics sees)
-//! skip the residual ([`crate::ad::AdWorkspace::jacobian_seeded`]). The goal gradient runs
-//! over threads like the other point passes.
+//! skip the residual ([`crate::ad::AdWorkspace::jacobian_seeded`]). The goal gradient seeds
+//! only the inputs some goal integrand reads ([`super::pattern::PointPattern::goals`]) and
+//! runs over threads like the other point passes.
 //!
 //! Hessian passes go over the block pairs of the point pattern ([`super::pattern`]). When the
 //! dynamics supplies its residual's Hessian
@@ -582,7 +583,8 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             self.gather(x, j, &mut t.zeta);
             let f = self.point_fn(j, Outputs::Goals);
             let (gv, gj) = (&mut t.gv[..ng], &mut t.gj[..ng * nzeta]);
-            t.ad.jacobian(&f, &t.zeta[..nzeta], gv, gj);
+            let z = &t.zeta[..nzeta];
+            t.ad.jacobian_seeded(&f, &f, z, &self.goal_groups, 0..0, gv, gj);
             let q = self.stencil.points[j].quad;
             let w = |k: usize| {
                 if self.per_duration[k] {

@@ -29,6 +29,9 @@ pub enum SparsityDetection {
 pub struct PointPattern {
     /// `m_con × nζ` Jacobian mask (row-major).
     pub jac: Vec<bool>,
+    /// The inputs some goal integrand reads: the objective gradient's seeds (probed, plus
+    /// the inputs of the output curvature the dynamics declares).
+    pub goals: Vec<usize>,
     /// Lower-triangle Hessian entries `(a, b)`, `a ≥ b`, over `ζ`.
     pub hess: Vec<(usize, usize)>,
     /// Inputs `b` coupled to the duration in the Hessian (free time only).
@@ -65,7 +68,15 @@ impl PointPattern {
         } else {
             Vec::new()
         };
-        Self::with_blocks(vec![true; m_con * nzeta], hess, time, nzeta, [None; 2])
+        let goals = (0..nzeta).collect();
+        Self::with_blocks(
+            vec![true; m_con * nzeta],
+            goals,
+            hess,
+            time,
+            nzeta,
+            [None; 2],
+        )
     }
 
     /// `residual = (mask, nt)`: `mask[a * nt + b]` tells whether the residual's Hessian has
@@ -73,6 +84,7 @@ impl PointPattern {
     /// constant model outputs.
     fn with_blocks(
         jac: Vec<bool>,
+        goals: Vec<usize>,
         hess: Vec<(usize, usize)>,
         time: Vec<usize>,
         nzeta: usize,
@@ -113,6 +125,7 @@ impl PointPattern {
         let (blocks, light) = blocks.into_iter().partition(|&p| holds(residual, p));
         Self {
             jac,
+            goals,
             hess,
             time,
             blocks,
@@ -216,6 +229,7 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         let nt = nzeta + usize::from(free);
         let (mut jmask, mut hmask) = (vec![false; d.m_con * nzeta], vec![false; nt * nt]);
         let (mut rmask, mut omask) = (vec![false; nt * nt], vec![false; nt * nt]);
+        let mut gmask = vec![false; nzeta];
         let tracks_outputs = self.phase.uses_outputs();
         let ny = self.dynamics.n_outputs();
         let mut y = vec![0.0; ny];
@@ -235,6 +249,12 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
                 .jacobian(&f, &ws.zeta[..nzeta], out, &mut ws.jv[..d.m_con * nzeta]);
             for (k, v) in ws.jv[..d.m_con * nzeta].iter().enumerate() {
                 jmask[k] |= *v != 0.0;
+            }
+            let g = self.point_fn(j, Outputs::Goals);
+            let (gv, gj) = (&mut ws.gv[..d.ng], &mut ws.gj[..d.ng * nzeta]);
+            ws.ad.jacobian(&g, &ws.zeta[..nzeta], gv, gj);
+            for (k, v) in gj.iter().enumerate() {
+                gmask[k % nzeta] |= *v != 0.0;
             }
             // OR into `mask` the Hessian nonzeros of Σ w_k f_k, random weights on the
             // outputs `sel` picks (also affine in the duration when `affine`), zero elsewhere.
@@ -288,6 +308,11 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
                     continue;
                 }
                 for &(a, b) in &pairs {
+                    // The gradient too: a first derivative that vanished at every probe
+                    // varies elsewhere, so its input is in a declared pair.
+                    for c in [a, b].into_iter().filter(|&c| c < nzeta) {
+                        gmask[c] = true;
+                    }
                     hmask[a * nt + b] = true;
                     if free && timed(k) {
                         hmask[nzeta * nt + a] = true;
@@ -306,7 +331,8 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             Vec::new()
         };
         let masks = [&rmask, &omask].map(|m| Some((&m[..], nt)));
-        PointPattern::with_blocks(jmask, hess, time, nzeta, masks)
+        let goals = (0..nzeta).filter(|&a| gmask[a]).collect();
+        PointPattern::with_blocks(jmask, goals, hess, time, nzeta, masks)
     }
 
     /// A probe value for column `col` (local input `a`): inside finite interior bounds, or
