@@ -386,7 +386,7 @@ impl VectorFunction for SkeletonPart<'_> {
     }
 }
 
-/// `M(q) λ = ID(q, 0, λ) − ID(q, 0, 0)` (no external loads) as a function of `q`: its
+/// `M(q) λ` ([`crate::model::skeleton::Skeleton::mass_times`]) as a function of `q`: its
 /// Jacobian is the `(w, q)` block of the skeleton part's Hessian, `∂²S/∂w∂q = ∂(M λ)/∂q`.
 struct MassTimes<'a> {
     md: &'a MuscleDriven,
@@ -409,14 +409,7 @@ impl VectorFunction for MassTimes<'_> {
                 for (s, &l) in wk.va.iter_mut().zip(self.lambda) {
                     *s = T::c(l);
                 }
-                wk.vb.iter_mut().for_each(|d| *d = T::zero());
-                let (lam, zero) = (&wk.va[..], &wk.vb[..]);
-                let g = sk.inverse_dynamics(&mut wk.data.skeleton, q, zero, zero, &[]);
-                wk.tau.copy_from_slice(g);
-                let mg = sk.inverse_dynamics(&mut wk.data.skeleton, q, zero, lam, &[]);
-                for ((o, &a), &b) in out.iter_mut().zip(mg).zip(&wk.tau) {
-                    *o = a - b;
-                }
+                out.copy_from_slice(sk.mass_times(&mut wk.data.skeleton, q, &wk.va[..]));
             },
         )
     }

@@ -121,9 +121,8 @@ struct Work<T: Real> {
     s: Vec<T>,
     ds: Vec<T>,
     tau: Vec<T>,
-    /// Two scratch vectors of length nv (constants lifted to `T`).
+    /// A scratch vector of length nv (constants lifted to `T`).
     va: Vec<T>,
-    vb: Vec<T>,
 }
 
 impl MuscleDriven {
@@ -274,7 +273,6 @@ impl MuscleDriven {
             ds: vec![T::zero(); nm],
             tau: vec![T::zero(); nv],
             va: vec![T::zero(); nv],
-            vb: vec![T::zero(); nv],
         }
     }
 

@@ -63,6 +63,22 @@ impl Skeleton {
         d.tau.as_slice()
     }
 
+    /// `M(q) x` from one RNEA pass at zero velocity and zero gravity (no external loads);
+    /// also leaves the poses at `q` in `d`.
+    pub fn mass_times<'a, T: Real>(&self, d: &'a mut SkeletonData<T>, q: &[T], x: &[T]) -> &'a [T] {
+        assert_eq!(x.len(), self.nv, "x length must be nv = {}", self.nv);
+        let zeros = std::mem::take(&mut d.zeros);
+        self.forward_velocities(d, q, &zeros);
+        d.zeros = zeros;
+        d.a[0] = Vector6::zeros();
+        d.f[0] = Vector6::zeros();
+        for i in 1..self.nodes.len() {
+            self.rnea_forward_body(d, i, x, &[]);
+        }
+        self.rnea_backward(d);
+        d.tau.as_slice()
+    }
+
     fn rnea_pass<T: Real>(&self, d: &mut SkeletonData<T>, vdot: &[T], f_ext: &[Vector6<T>]) {
         assert_eq!(vdot.len(), self.nv, "vdot length must be nv = {}", self.nv);
         assert!(

@@ -167,6 +167,10 @@ fn bias_forces_match_lagrangian_finite_differences() {
         let vmv = (mm.clone() * nalgebra::DVector::from_column_slice(&v))
             .dot(&nalgebra::DVector::from_column_slice(&v));
         assert!((2.0 * t - vmv).abs() < 1e-10 * vmv.abs().max(1.0));
+        // One gravity-free RNEA pass at zero velocity gives M v.
+        let mv = mm.clone() * nalgebra::DVector::from_column_slice(&v);
+        let (e, k) = numdiff::worst_mismatch(s.mass_times(&mut d, &q, &v), mv.as_slice());
+        assert!(e < 1e-10, "M v of '{}' off by {e}", s.coordinates()[k].name);
     }
 }
 
