@@ -130,6 +130,32 @@ impl SeedGroup {
     }
 }
 
+/// Members per component in a compressed Hessian pass ([`HessianGroups::small`]).
+pub const SMALL: usize = 2;
+/// Inputs per compressed Hessian pass.
+pub const SMALL_WIDTH: usize = 16;
+
+/// Input groups for the Hessian passes of a function whose Hessian pattern is known
+/// (`crate::transcription::pattern::group_inputs` builds them from the pattern's entries).
+///
+/// Inputs joined by an entry form components. A component of at most [`SMALL`] inputs goes
+/// to a *compressed* group of [`SMALL_WIDTH`] inputs: the pass seeds ε₂ with each input and
+/// ε₁ with the sum over the group's components of their `k`-th members, so that
+/// `∂²φ/∂ε₁ₖ∂ε₂ᵣ = Σ_c ∂²φ/∂c_k∂z_r` holds one term only (`z_r` couples with its own
+/// component alone): a pair of excitations and activations per component costs 2 + 16
+/// parts instead of 8 + 8 per pass, and twice the inputs. Larger components take the full
+/// passes over pairs of `groups`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct HessianGroups {
+    /// Groups of at most [`HESS_CHUNK`] inputs.
+    pub groups: Vec<Vec<usize>>,
+    /// Pairs `(I, J)`, `I ≤ J`, of `groups` holding an entry.
+    pub pairs: Vec<(usize, usize)>,
+    /// Compressed groups: components of at most [`SMALL`] inputs, [`SMALL_WIDTH`] inputs
+    /// in all per group.
+    pub small: Vec<Vec<Vec<usize>>>,
+}
+
 /// First-fit packing of input lists into groups of at most `width` inputs, largest first (a
 /// stable sort: equal sizes keep their order); no list is split.
 pub fn pack_first_fit(mut pieces: Vec<Vec<usize>>, width: usize) -> Vec<Vec<usize>> {
@@ -152,6 +178,9 @@ pub struct AdWorkspace {
     jout: Vec<DualSVec64<JAC_CHUNK>>,
     hz: Vec<HyperDualSVec64<HESS_CHUNK, HESS_CHUNK>>,
     hout: Vec<HyperDualSVec64<HESS_CHUNK, HESS_CHUNK>>,
+    /// Inputs and outputs of the compressed passes ([`HessianGroups::small`]).
+    cz: Vec<HyperDualSVec64<SMALL, SMALL_WIDTH>>,
+    cout: Vec<HyperDualSVec64<SMALL, SMALL_WIDTH>>,
     /// Weights at the duration ([`AdWorkspace::weighted_hessian_timed`]).
     wt: Vec<f64>,
     /// `0, 1, 2, …`: the blocks of [`AdWorkspace::weighted_hessian_blocks`] as input lists.
@@ -320,26 +349,77 @@ impl AdWorkspace {
         value
     }
 
-    /// The Hessian entries of `φ(z) = Σ_i w_i f_i(z)` (constant weights) between the input
-    /// groups of each pair `(I, J)` of `pairs`, one hyper-dual pass per pair seeding
-    /// `groups[I]` and `groups[J]` (at most [`HESS_CHUNK`] inputs each), into the row-major
-    /// `hess` of row stride `ld` (both triangles). Grouping inputs that couple (an activation
-    /// with its excitation) makes the pairs few where fixed-width blocks would straddle them.
+    /// The Hessian entries of `φ(z) = Σ_i w_i f_i(z)` (constant weights) that `g` covers, into
+    /// the row-major `hess` of row stride `ld` (both triangles): one hyper-dual pass per pair
+    /// `(I, J)` of `g.pairs` seeding `g.groups[I]` and `g.groups[J]`, and one compressed pass
+    /// per group of `g.small` ([`HessianGroups`]). Grouping inputs that couple (an activation
+    /// with its excitation) makes the passes few where fixed-width blocks would straddle them.
     pub fn weighted_hessian_groups<F: VectorFunction>(
         &mut self,
         f: &F,
         z: &[f64],
         w: &[f64],
-        (groups, pairs): (&[Vec<usize>], &[(usize, usize)]),
+        g: &HessianGroups,
         (hess, ld): (&mut [f64], usize),
     ) {
         type HD = HyperDualSVec64<HESS_CHUNK, HESS_CHUNK>;
         let (n, m) = (f.n_in(), f.n_out());
         self.hz.resize(n, HD::from_re(0.0));
         self.hout.resize(m, HD::from_re(0.0));
-        for &(gi, gj) in pairs {
-            let e = (&groups[gi][..], &groups[gj][..]);
+        for &(gi, gj) in &g.pairs {
+            let e = (&g.groups[gi][..], &g.groups[gj][..]);
             self.hessian_pass(f, &z[..n], (w, &[]), false, e, (&mut *hess, ld));
+        }
+        for comps in &g.small {
+            self.compressed_pass(f, &z[..n], w, comps, (&mut *hess, ld));
+        }
+    }
+
+    /// One compressed pass over `comps` (see [`HessianGroups`]).
+    fn compressed_pass<F: VectorFunction>(
+        &mut self,
+        f: &F,
+        z: &[f64],
+        w: &[f64],
+        comps: &[Vec<usize>],
+        (hess, ld): (&mut [f64], usize),
+    ) {
+        type HC = HyperDualSVec64<SMALL, SMALL_WIDTH>;
+        let (n, m) = (f.n_in(), f.n_out());
+        self.cz.resize(n, HC::from_re(0.0));
+        self.cout.resize(m, HC::from_re(0.0));
+        for (zk, &v) in self.cz.iter_mut().zip(z) {
+            *zk = HC::from_re(v);
+        }
+        let mut r = 0;
+        for c in comps {
+            debug_assert!(c.len() <= SMALL);
+            for (k, &i) in c.iter().enumerate() {
+                self.cz[i].eps1 = Derivative::derivative_generic(Const::<SMALL>, U1, k);
+                self.cz[i].eps2 = Derivative::derivative_generic(U1, Const::<SMALL_WIDTH>, r);
+                r += 1;
+            }
+        }
+        debug_assert!(r <= SMALL_WIDTH);
+        f.eval(&self.cz[..n], &mut self.cout);
+        let mut phi = HC::from_re(0.0);
+        for (o, &wi) in self.cout.iter().zip(w) {
+            if wi != 0.0 {
+                phi += *o * wi;
+            }
+        }
+        let h: SMatrix<f64, SMALL, SMALL_WIDTH> = phi
+            .eps1eps2
+            .unwrap_generic(Const::<SMALL>, Const::<SMALL_WIDTH>);
+        let mut r = 0;
+        for c in comps {
+            for &j in c {
+                for (k, &i) in c.iter().enumerate() {
+                    hess[i * ld + j] = h[(k, r)];
+                    hess[j * ld + i] = h[(k, r)];
+                }
+                r += 1;
+            }
         }
     }
 
@@ -351,8 +431,8 @@ impl AdWorkspace {
     /// ∂²φ/∂z∂z = Σ_i (a_i + b_i T) ∇²f_i,    ∂²φ/∂T∂z = Σ_i b_i ∇f_i,    ∂²φ/∂T² = 0,
     /// ```
     ///
-    /// so the `(z, z)` entries come from [`Self::weighted_hessian_groups`] over `groups =
-    /// (input groups, pairs)` of `z` alone (`T` unseeded, the weights taken at `T`) and the `T`
+    /// so the `(z, z)` entries come from [`Self::weighted_hessian_groups`] over `groups` of
+    /// `z` alone (`T` unseeded, the weights taken at `T`) and the `T`
     /// row, at the inputs `time`, from first-order passes ([`JAC_CHUNK`] inputs each). A pair
     /// that held an entry only because its block also held `T` costs nothing. Writes those entries of the
     /// `(n + 1) × (n + 1)` row-major `hess` and leaves the others untouched.
@@ -361,7 +441,7 @@ impl AdWorkspace {
         f: &F,
         z: &[f64],
         (a, b): (&[f64], &[f64]),
-        groups: (&[Vec<usize>], &[(usize, usize)]),
+        groups: &HessianGroups,
         time: &[usize],
         hess: &mut [f64],
     ) {
@@ -621,7 +701,12 @@ mod tests {
         let pairs: Vec<_> = (0..3).flat_map(|i| (i..3).map(move |j| (i, j))).collect();
         let mut ht = vec![0.0; 144];
         let all: Vec<usize> = (0..11).collect();
-        ws.weighted_hessian_timed(&Test, &zt, (&a, &b), (&groups, &pairs), &all, &mut ht);
+        let g = HessianGroups {
+            groups: groups.clone(),
+            pairs,
+            small: Vec::new(),
+        };
+        ws.weighted_hessian_timed(&Test, &zt, (&a, &b), &g, &all, &mut ht);
         for (k, (&x, &y)) in ht.iter().zip(&h).enumerate() {
             assert!(
                 (x - y).abs() <= 1e-13 * (1.0 + y.abs()),
@@ -629,8 +714,12 @@ mod tests {
             );
         }
         let mut hs = vec![f64::NAN; 144];
-        let one = (&groups[..], &[(0, 1)][..]);
-        ws.weighted_hessian_timed(&Test, &zt, (&a, &b), one, &[3, 10], &mut hs);
+        let one = HessianGroups {
+            groups: groups.clone(),
+            pairs: vec![(0, 1)],
+            small: Vec::new(),
+        };
+        ws.weighted_hessian_timed(&Test, &zt, (&a, &b), &one, &[3, 10], &mut hs);
         for (k, &x) in hs.iter().enumerate() {
             let (r, c) = (k / 12, k % 12);
             let pair = |r, c| groups[0].contains(&r) && groups[1].contains(&c);
@@ -644,6 +733,54 @@ mod tests {
                     (x - h[k]).abs() <= 1e-13 * (1.0 + h[k].abs()),
                     "entry ({r}, {c})"
                 );
+            }
+        }
+    }
+
+    /// Pairs `(2k, 2k + 1)` couple, nothing else does: the compressed passes give the same
+    /// entries as full hyper-dual passes, and leave the others untouched.
+    #[test]
+    fn compressed_passes_equal_full_passes() {
+        struct Pairs;
+        impl VectorFunction for Pairs {
+            fn n_in(&self) -> usize {
+                21
+            }
+            fn n_out(&self) -> usize {
+                2
+            }
+            fn eval<T: Real>(&self, z: &[T], out: &mut [T]) {
+                out[0] = (0..10).fold(T::zero(), |a, k| a + z[2 * k].sin() * z[2 * k + 1]);
+                out[1] = z.iter().fold(T::zero(), |a, &v| a + v * v * v) + z[20].exp();
+            }
+        }
+        let z: Vec<f64> = (0..21).map(|i| 0.1 * i as f64 - 0.7).collect();
+        let (w, zero) = ([0.7, -1.3], [0.0; 2]);
+        let mut ws = AdWorkspace::new();
+        let mut full = vec![0.0; 21 * 21];
+        ws.weighted_hessian(&Pairs, &z, &w, &zero, false, &mut full);
+        // Ten pairs and one singleton: 21 inputs, two compressed groups.
+        let mut comps: Vec<Vec<usize>> = (0..10).map(|k| vec![2 * k, 2 * k + 1]).collect();
+        comps.push(vec![20]);
+        let second = comps.split_off(8);
+        let g = HessianGroups {
+            small: vec![comps, second],
+            ..HessianGroups::default()
+        };
+        let mut h = vec![f64::NAN; 21 * 21];
+        ws.weighted_hessian_groups(&Pairs, &z, &w, &g, (&mut h, 21));
+        for i in 0..21 {
+            for j in 0..21 {
+                let (x, y) = (h[i * 21 + j], full[i * 21 + j]);
+                if i / 2 == j / 2 {
+                    assert!(
+                        (x - y).abs() <= 1e-14 * (1.0 + y.abs()),
+                        "({i}, {j}): {x} vs {y}"
+                    );
+                } else {
+                    assert!(x.is_nan(), "({i}, {j}) written");
+                    assert_eq!(y, 0.0);
+                }
             }
         }
     }

@@ -25,7 +25,8 @@
 //! assembled from skeleton, path and muscle parts), the passes skip the residual, take the
 //! model outputs `y` as constants, and cover only the pairs of input groups where the rest
 //! of `φ_j` has curvature (groups rather than fixed-width blocks, so that an activation and
-//! its excitation share one: [`super::pattern::group_inputs`]). With a free time range that
+//! its excitation share one, and compressed passes for components of at most two inputs:
+//! [`super::pattern::group_inputs`], [`crate::ad::HessianGroups`]). With a free time range that
 //! rest is affine in `T` and does not otherwise read it: its `(T, ζ)` row, the gradient of
 //! `Σ_i b_i f_i` with `b_i` the weights' `T` coefficients (`μ_ji`, `σ q_j`), comes from
 //! first-order passes, and its `(T, T)` entry is zero
@@ -394,7 +395,7 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
                 fixed_outputs: tracks_outputs.then_some(&t.y[..ny]),
                 ..f
             };
-            let groups = (&self.pattern.rest_groups[..], &self.pattern.rest[..]);
+            let groups = &self.pattern.rest;
             if free {
                 let time = &self.pattern.rest_time;
                 t.ad.weighted_hessian_timed(&rest, z, (wa, wb), groups, time, h);

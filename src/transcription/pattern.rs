@@ -43,15 +43,11 @@ pub struct PointPattern {
     /// The other pairs holding an entry: their passes skip the dynamics residual (the
     /// expensive part of a muscle-driven point), whose Hessian is zero there.
     pub light: Vec<(usize, usize)>,
-    /// Groups of inputs of `ζ` (at most [`crate::ad::HESS_CHUNK`] each) and the pairs of
-    /// groups holding a `(ζ, ζ)` entry of the Hessian of everything but the residual, the
-    /// model outputs taken as constants: the passes when the dynamics adds the curvature of
-    /// the residual and of the outputs itself
-    /// ([`crate::ocp::PhaseDynamics::add_residual_hessian`]). Inputs that couple share a
-    /// group where they fit ([`group_inputs`]).
-    pub rest_groups: Vec<Vec<usize>>,
-    /// Those pairs, as indices into `rest_groups`.
-    pub rest: Vec<(usize, usize)>,
+    /// Input groups of `ζ` for the Hessian of everything but the residual, the model outputs
+    /// taken as constants: the passes when the dynamics adds the curvature of the residual
+    /// and of the outputs itself ([`crate::ocp::PhaseDynamics::add_residual_hessian`]).
+    /// Inputs that couple share a group where they fit ([`group_inputs`]).
+    pub rest: crate::ad::HessianGroups,
     /// The inputs coupled to the duration in that Hessian (free time only): its `T` row,
     /// from first-order passes ([`crate::ad::AdWorkspace::weighted_hessian_timed`]).
     pub rest_time: Vec<usize>,
@@ -113,7 +109,7 @@ impl PointPattern {
                 Some((mask, nt)) => mask[a * nt + b] || mask[b * nt + a],
             })
             .collect();
-        let (rest_groups, rest_pairs) = group_inputs(nzeta, &entries, h);
+        let rest_groups = group_inputs(nzeta, &entries, h);
         let rest_time = time
             .iter()
             .copied()
@@ -130,8 +126,7 @@ impl PointPattern {
             time,
             blocks,
             light,
-            rest_groups,
-            rest: rest_pairs,
+            rest: rest_groups,
             rest_time,
         }
     }
@@ -158,15 +153,19 @@ impl PointPattern {
     }
 }
 
-/// Groups of at most `width` inputs for Hessian passes over the symmetric entries `(a, b)`,
-/// and the group pairs `(I, J)`, `I ≤ J`, that hold them. Inputs joined by an entry (the
-/// connected components) go to one group when they fit, split in index order otherwise;
-/// the pieces are packed first-fit, largest first. Inputs in no entry are left out.
+/// Hessian pass groups ([`crate::ad::HessianGroups`]) over the symmetric entries `(a, b)`.
+/// Inputs joined by an entry (the connected components) of at most
+/// [`crate::ad::SMALL`] inputs go to compressed groups, packed first-fit, largest first, up
+/// to [`crate::ad::SMALL_WIDTH`] inputs. A larger component goes to one group of at most
+/// `width` inputs when it fits, split in index order otherwise; the pieces are packed
+/// first-fit, largest first, and the group pairs `(I, J)`, `I ≤ J`, that hold entries
+/// listed. Inputs in no entry are left out.
 pub(crate) fn group_inputs(
     n: usize,
     entries: &[(usize, usize)],
     width: usize,
-) -> (Vec<Vec<usize>>, Vec<(usize, usize)>) {
+) -> crate::ad::HessianGroups {
+    use crate::ad::{pack_first_fit, HessianGroups, SMALL, SMALL_WIDTH};
     fn root(p: &mut [usize], mut a: usize) -> usize {
         while p[a] != a {
             p[a] = p[p[a]];
@@ -186,22 +185,44 @@ pub(crate) fn group_inputs(
         let r = root(&mut parent, a);
         comps[r].push(a);
     }
-    let pieces = comps
+    let (small, large): (Vec<Vec<usize>>, Vec<Vec<usize>>) = comps
+        .into_iter()
+        .filter(|c| !c.is_empty())
+        .partition(|c| c.len() <= SMALL);
+    // First fit of whole components into compressed groups, largest first.
+    let mut order = small;
+    order.sort_by_key(|c| std::cmp::Reverse(c.len()));
+    let mut packed: Vec<(usize, Vec<Vec<usize>>)> = Vec::new();
+    for c in order {
+        match packed.iter_mut().find(|(k, _)| k + c.len() <= SMALL_WIDTH) {
+            Some((k, g)) => {
+                *k += c.len();
+                g.push(c);
+            }
+            None => packed.push((c.len(), vec![c])),
+        }
+    }
+    let pieces = large
         .iter()
         .flat_map(|c| c.chunks(width.max(1)).map(<[usize]>::to_vec))
         .collect();
-    let groups = crate::ad::pack_first_fit(pieces, width);
+    let groups = pack_first_fit(pieces, width);
     let mut of = vec![usize::MAX; n];
     for (k, g) in groups.iter().enumerate() {
         g.iter().for_each(|&a| of[a] = k);
     }
     let mut pairs: Vec<(usize, usize)> = entries
         .iter()
+        .filter(|&&(a, _)| of[a] != usize::MAX)
         .map(|&(a, b)| (of[a].min(of[b]), of[a].max(of[b])))
         .collect();
     pairs.sort_unstable();
     pairs.dedup();
-    (groups, pairs)
+    HessianGroups {
+        groups,
+        pairs,
+        small: packed.into_iter().map(|(_, g)| g).collect(),
+    }
 }
 
 /// A small deterministic generator for probe values in `[0, 1)`.
@@ -362,35 +383,41 @@ mod tests {
 
     #[test]
     fn coupled_inputs_share_a_group_and_every_entry_has_its_pair() {
-        // Activation i (inputs 0..6) couples with excitation i (inputs 10..16), which
-        // fixed-width blocks of 4 would straddle; 20 stands alone and 7..9 are unused.
-        let mut entries: Vec<(usize, usize)> = (0..6).flat_map(|i| [(i, i), (10 + i, i)]).collect();
-        entries.push((20, 20));
-        let (groups, pairs) = group_inputs(21, &entries, 4);
-        assert!(groups.iter().all(|g| g.len() <= 4));
-        let mut all: Vec<usize> = groups.concat();
+        use crate::ad::{SMALL, SMALL_WIDTH};
+        // Activation i (inputs 0..12) couples with excitation i (inputs 20..32), which
+        // fixed-width blocks would straddle; 40 stands alone and 12..20 are unused.
+        let mut entries: Vec<(usize, usize)> =
+            (0..12).flat_map(|i| [(i, i), (20 + i, i)]).collect();
+        entries.push((40, 40));
+        let g = group_inputs(41, &entries, 4);
+        // Components of at most SMALL inputs all go to compressed groups.
+        assert!(g.groups.is_empty() && g.pairs.is_empty(), "{g:?}");
+        assert!(g.small.iter().all(|c| c.concat().len() <= SMALL_WIDTH));
+        assert!(g.small.iter().flatten().all(|c| c.len() <= SMALL));
+        let mut all: Vec<usize> = g.small.concat().concat();
         all.sort_unstable();
-        let mut want: Vec<usize> = (0..6).chain(10..16).chain([20]).collect();
+        let mut want: Vec<usize> = (0..12).chain(20..32).chain([40]).collect();
         want.sort_unstable();
         assert_eq!(all, want, "each used input in exactly one group");
-        let of = |a: usize| groups.iter().position(|g| g.contains(&a)).unwrap();
-        for i in 0..6 {
-            assert_eq!(
-                of(i),
-                of(10 + i),
-                "activation {i} and its excitation together"
+        for i in 0..12 {
+            let together = g
+                .small
+                .iter()
+                .flatten()
+                .any(|c| c.contains(&i) && c.contains(&(20 + i)));
+            assert!(
+                together,
+                "activation {i} and its excitation in one component"
             );
         }
-        for &(a, b) in &entries {
-            assert!(pairs.contains(&(of(a).min(of(b)), of(a).max(of(b)))));
-        }
-        // Only diagonal pairs are needed: one pass per group.
-        assert!(pairs.iter().all(|&(i, j)| i == j), "{pairs:?}");
-        assert_eq!(pairs.len(), groups.len());
-        // A component wider than a group is split; its cross pairs are kept.
+        // 25 inputs in pairs and a singleton: two compressed passes instead of 25 / 8.
+        assert_eq!(g.small.len(), 2);
+        // A component wider than SMALL takes full groups; one wider than a group is split
+        // and its cross pairs are kept.
         let chain: Vec<(usize, usize)> = (1..6).map(|i| (i, i - 1)).collect();
-        let (groups, pairs) = group_inputs(6, &chain, 4);
-        assert_eq!(groups.len(), 2);
-        assert!(pairs.contains(&(0, 1)) || pairs.contains(&(1, 0)));
+        let g = group_inputs(6, &chain, 4);
+        assert!(g.small.is_empty());
+        assert_eq!(g.groups.len(), 2);
+        assert!(g.pairs.contains(&(0, 1)) || g.pairs.contains(&(1, 0)));
     }
 }
