@@ -11,8 +11,10 @@ use crate::scalar::Real;
 use nalgebra::{Const, SMatrix, SVector, U1};
 use num_dual::{Derivative, DualSVec64, HyperDualSVec64};
 
-/// Inputs seeded per Jacobian pass.
-pub const JAC_CHUNK: usize = 8;
+/// Inputs seeded per Jacobian pass. With 10, the 49 inputs that a 2D gait point's
+/// inverse-dynamics residual reads take 5 passes of 11-part numbers rather than 7 of 9 (the
+/// first-order evaluation at 50 intervals took about 10 % less time).
+pub const JAC_CHUNK: usize = 10;
 /// Block size of Hessian passes.
 pub const HESS_CHUNK: usize = 8;
 
