@@ -111,6 +111,8 @@ pub(super) struct Workspace {
     pub gj: Vec<f64>,
     /// Per point: the integrands' weighted gradient and duration term (gradient pass).
     pub gpt: Vec<f64>,
+    /// The residual's Jacobian in its linear controls (calling thread).
+    pub lin: Vec<f64>,
     pub hess: Vec<f64>,
     pub wa: Vec<f64>,
     pub wb: Vec<f64>,
@@ -130,6 +132,8 @@ pub(super) struct Workspace {
 pub(super) struct ThreadWorkspace {
     pub ad: AdWorkspace,
     pub zeta: Vec<f64>,
+    /// The residual's Jacobian in its linear controls.
+    pub lin: Vec<f64>,
     pub hess: Vec<f64>,
     pub wa: Vec<f64>,
     pub wb: Vec<f64>,
@@ -150,6 +154,7 @@ impl Default for ThreadWorkspace {
         Self {
             ad: AdWorkspace::default(),
             zeta: Vec::new(),
+            lin: Vec::new(),
             hess: Vec::new(),
             wa: Vec::new(),
             wb: Vec::new(),
@@ -199,6 +204,9 @@ pub struct Collocation<D, U> {
     /// First-order passes of a point's goal integrands (the objective gradient): the inputs
     /// they read ([`PointPattern::goals`]).
     pub(super) goal_groups: Vec<SeedGroup>,
+    /// Local columns `nx + k` of the controls the residual is linear in
+    /// ([`crate::ocp::PhaseDynamics::residual_linear_controls`]).
+    pub(super) lin_cols: Vec<usize>,
     /// Goal index of each integrand output (effort, tracking, output integrals, user).
     pub(super) slots: Vec<usize>,
     /// Per slot: the goal is divided by the duration, so its quadrature weights are `q_j`
@@ -250,6 +258,7 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             pattern: PointPattern::dense(0, 0, false),
             jac_groups: Vec::new(),
             goal_groups: Vec::new(),
+            lin_cols: Vec::new(),
             ws: Workspace::default(),
             slots: Vec::new(),
             per_duration: Vec::new(),
@@ -273,9 +282,17 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         me.size_workspace();
         me.pattern = me.point_pattern(me.settings.sparsity);
         let nr = me.phase.residual_names.len();
+        let nx = me.dims.nx;
+        me.lin_cols = me
+            .dynamics
+            .residual_linear_controls()
+            .iter()
+            .map(|&k| nx + k)
+            .collect();
         me.jac_groups = me
             .pattern
-            .jacobian_groups(me.dims.nx, nr, me.layout.nzeta());
+            .jacobian_groups(nx, nr, me.layout.nzeta(), &me.lin_cols);
+        me.ws.lin = vec![0.0; nr * me.lin_cols.len()];
         me.goal_groups = SeedGroup::pack(&me.pattern.goals, false);
         (me.jac, me.jac_src) = assemble::jacobian(&me.layout, &me.stencil, &me.phase, &me.pattern);
         let mayer = me.terms.has_mayer();

@@ -15,7 +15,9 @@
 //!
 //! The constraint Jacobian takes first-order passes over groups of inputs; the passes of
 //! inputs no residual row reads (the excitations, which only the activation dynamics sees)
-//! skip the residual ([`crate::ad::AdWorkspace::jacobian_seeded`]). The goal gradient seeds
+//! skip the residual ([`crate::ad::AdWorkspace::jacobian_seeded`]), and so do those of the
+//! controls the residual is linear in (the accelerations), whose residual columns the
+//! dynamics gives directly (`M(q)`: [`crate::ocp::PhaseDynamics::residual_linear_jacobian`]). The goal gradient seeds
 //! only the inputs some goal integrand reads ([`super::pattern::PointPattern::goals`]) and
 //! runs over threads like the other point passes.
 //!
@@ -219,7 +221,8 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         let threads = self.settings.threads.clamp(1, n.max(1));
         if threads == 1 {
             let jv = with_jacobian.then_some(&mut ws.jv[..]);
-            return self.eval_range(x, 0, &mut ws.fv, jv, &mut ws.ad, &mut ws.zeta);
+            let bufs = (&mut ws.ad, &mut ws.zeta[..], &mut ws.lin[..]);
+            return self.eval_range(x, 0, &mut ws.fv, jv, bufs);
         }
         let per = n.div_ceil(threads);
         ws.extra.resize_with(threads - 1, Default::default);
@@ -237,12 +240,15 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
                 }
                 let t = extra.next().expect("one workspace per extra thread");
                 t.zeta.resize(ws.zeta.len(), 0.0);
-                handles.push(
-                    sc.spawn(move || self.eval_range(x, k * per, f, j, &mut t.ad, &mut t.zeta)),
-                );
+                t.lin.resize(ws.lin.len(), 0.0);
+                handles.push(sc.spawn(move || {
+                    let bufs = (&mut t.ad, &mut t.zeta[..], &mut t.lin[..]);
+                    self.eval_range(x, k * per, f, j, bufs)
+                }));
             }
             let (f, j) = first.expect("at least one chunk");
-            let mut r = self.eval_range(x, 0, f, j, &mut ws.ad, &mut ws.zeta);
+            let bufs = (&mut ws.ad, &mut ws.zeta[..], &mut ws.lin[..]);
+            let mut r = self.eval_range(x, 0, f, j, bufs);
             for h in handles {
                 let rk = h.join().unwrap_or_else(|p| std::panic::resume_unwind(p));
                 r = r.and(rk);
@@ -258,8 +264,7 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         j0: usize,
         fv: &mut [f64],
         jv: Option<&mut [f64]>,
-        ad: &mut crate::ad::AdWorkspace,
-        zeta: &mut [f64],
+        (ad, zeta, lin): (&mut crate::ad::AdWorkspace, &mut [f64], &mut [f64]),
     ) -> EvalResult {
         let (m, nzeta) = (self.dims.m_con, self.layout.nzeta());
         let mut jv = jv;
@@ -277,6 +282,17 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
                     let (groups, nx) = (&self.jac_groups, self.dims.nx);
                     let skip = nx..nx + self.phase.residual_names.len();
                     ad.jacobian_seeded(&f, &light, &zeta[..nzeta], groups, skip, out, jac);
+                    // The residual's columns of its linear controls (light above).
+                    if !self.lin_cols.is_empty() {
+                        let (x, p) = (&zeta[..nx], &zeta[nx + self.dims.nu..nzeta]);
+                        self.dynamics.residual_linear_jacobian(x, p, lin);
+                        let (nl, nr) = (self.lin_cols.len(), self.phase.residual_names.len());
+                        for r in 0..nr {
+                            for (k, &c) in self.lin_cols.iter().enumerate() {
+                                jac[(nx + r) * nzeta + c] = lin[r * nl + k];
+                            }
+                        }
+                    }
                 }
                 None => f.eval(&zeta[..nzeta], out),
             }

@@ -91,6 +91,8 @@ pub struct MuscleDriven {
     metabolics: Option<Bhargava2004>,
     coordinate_paths: Vec<String>,
     plan: hessian::Plan,
+    /// The acceleration controls (indices into `u`): the residual is linear in them.
+    accel: Vec<usize>,
     owner: u64,
 }
 
@@ -103,6 +105,7 @@ impl Clone for MuscleDriven {
             metabolics: self.metabolics.clone(),
             coordinate_paths: self.coordinate_paths.clone(),
             plan: self.plan.clone(),
+            accel: self.accel.clone(),
             owner: scratch::new_owner(),
         }
     }
@@ -144,6 +147,8 @@ impl MuscleDriven {
             .collect();
         let coordinate_paths = coordinate_paths(&model);
         let plan = hessian::Plan::new(&model);
+        let a0 = model.nm() + model.actuators.len();
+        let accel = (a0..a0 + model.nv()).collect();
         Ok(Self {
             model,
             compliant,
@@ -151,6 +156,7 @@ impl MuscleDriven {
             metabolics: None,
             coordinate_paths,
             plan,
+            accel,
             owner: scratch::new_owner(),
         })
     }
@@ -397,6 +403,28 @@ impl PhaseDynamics for MuscleDriven {
                 self.id_residual(w, x, u, rid);
                 for (k, &i) in self.compliant.iter().enumerate() {
                     rt[k] = w.muscles.fiber[i];
+                }
+            },
+        )
+    }
+    fn residual_linear_controls(&self) -> &[usize] {
+        &self.accel
+    }
+    /// `∂F/∂w`: the mass matrix `M(q)` on the inverse-dynamics rows (RNEA is linear in the
+    /// accelerations), zero on the tendon rows.
+    fn residual_linear_jacobian(&self, x: &[f64], _p: &[f64], out: &mut [f64]) {
+        let nv = self.model.nv();
+        out.iter_mut().for_each(|v| *v = 0.0);
+        scratch::with(
+            self.owner,
+            || self.work::<f64>(),
+            |w| {
+                let q = &x[..self.model.nq()];
+                let mm = self.model.skeleton.mass_matrix(&mut w.data.skeleton, q);
+                for r in 0..nv {
+                    for k in 0..nv {
+                        out[r * nv + k] = mm[(r, k)];
+                    }
                 }
             },
         )
