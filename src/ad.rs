@@ -239,10 +239,11 @@ impl AdWorkspace {
     /// Jacobian of `f` from one first-order pass per group of `groups`, for callers that
     /// know `f`'s pattern: columns of inputs in no group are written as zeros (`f` must not
     /// depend on them), and a *light* group evaluates `light` instead of `f`. `light` must
-    /// equal `f` on every row outside `skip`; rows in `skip` must not depend on a light
-    /// group's inputs (their entries there are written as zeros and their values are taken
-    /// from the other passes). Values come from an `f64` evaluation of `f` when no pass
-    /// evaluates `f` and `skip` is not empty, or when there are no groups at all.
+    /// equal `f` on every row outside `skip`; the entries of rows in `skip` at a light
+    /// group's inputs are written as zeros (for the caller to fill when those rows do depend
+    /// on them), and their values are taken from the other passes. Values come from an `f64`
+    /// evaluation of `f` when no pass evaluates `f` and `skip` is not empty, or when there
+    /// are no groups at all.
     ///
     /// With a muscle-driven point, the excitations reach only the activation dynamics: their
     /// passes skip the inverse-dynamics residual, the costly part of each evaluation.
@@ -434,9 +435,9 @@ impl AdWorkspace {
     /// ```
     ///
     /// so the `(z, z)` entries come from [`Self::weighted_hessian_groups`] over `groups` of
-    /// `z` alone (`T` unseeded, the weights taken at `T`) and the `T`
-    /// row, at the inputs `time`, from first-order passes ([`JAC_CHUNK`] inputs each). A pair
-    /// that held an entry only because its block also held `T` costs nothing. Writes those entries of the
+    /// `z` alone (`T` unseeded, the weights taken at `T`) and the `T` row, at the inputs
+    /// `time`, from first-order passes ([`JAC_CHUNK`] inputs each). A pair that held an entry
+    /// only because its block also held `T` costs nothing. Writes those entries of the
     /// `(n + 1) × (n + 1)` row-major `hess` and leaves the others untouched.
     pub fn weighted_hessian_timed<F: VectorFunction>(
         &mut self,

@@ -17,9 +17,10 @@
 //! inputs no residual row reads (the excitations, which only the activation dynamics sees)
 //! skip the residual ([`crate::ad::AdWorkspace::jacobian_seeded`]), and so do those of the
 //! controls the residual is linear in (the accelerations), whose residual columns the
-//! dynamics gives directly (`M(q)`: [`crate::ocp::PhaseDynamics::residual_linear_jacobian`]). The goal gradient seeds
-//! only the inputs some goal integrand reads ([`super::pattern::PointPattern::goals`]) and
-//! runs over threads like the other point passes.
+//! dynamics gives directly (`M(q)`:
+//! [`crate::ocp::PhaseDynamics::residual_linear_jacobian`]). The goal gradient seeds only
+//! the inputs some goal integrand reads ([`super::pattern::PointPattern::goals`]) and runs
+//! over threads like the other point passes.
 //!
 //! Hessian passes go over the block pairs of the point pattern ([`super::pattern`]). When the
 //! dynamics supplies its residual's Hessian
