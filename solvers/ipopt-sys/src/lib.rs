@@ -169,6 +169,7 @@ macro_rules! ipopt_functions {
         #[cfg(not(feature = "vendored"))]
         fn resolve() -> Result<Api, String> {
             let lib = open_library()?;
+            find_ordering_seed(&lib);
             // SAFETY: each symbol is looked up by its C name and given the signature
             // IpStdCInterface.h declares for it (for the Ipopt version `build.rs` detected).
             let api = unsafe {
@@ -236,6 +237,60 @@ fn open_first(names: &[&str]) -> Result<libloading::Library, String> {
 
 static API: std::sync::OnceLock<Result<Api, String>> = std::sync::OnceLock::new();
 
+/// `SCOTCH_randomSeed(SCOTCH_Num)`, if MUMPS's ordering library is loaded.
+type ScotchRandomSeed = unsafe extern "C" fn(i64);
+static ORDERING_SEED: std::sync::OnceLock<Option<ScotchRandomSeed>> = std::sync::OnceLock::new();
+
+/// Look `SCOTCH_randomSeed` up in Ipopt's dependency tree (`dlsym` on a library handle
+/// searches the libraries it pulled in, breadth first): MUMPS reaches Scotch directly, or
+/// through Scotch's METIS emulation, which Debian ships as its METIS.
+#[cfg(not(feature = "vendored"))]
+fn find_ordering_seed(lib: &libloading::Library) {
+    // SAFETY: the symbol has the C signature `void SCOTCH_randomSeed(SCOTCH_Num)`; an `i64`
+    // argument also serves a 32-bit `SCOTCH_Num` (passed in the low half of the same register
+    // on x86-64 and AArch64).
+    let f = unsafe { lib.get::<ScotchRandomSeed>(b"SCOTCH_randomSeed\0") }
+        .ok()
+        .map(|s| *s);
+    let _ = ORDERING_SEED.set(f);
+}
+
+/// Seed the random number generator of MUMPS's graph-partitioning orderings, so that a solve
+/// is reproducible.
+///
+/// MUMPS's SCOTCH and METIS orderings (and its automatic choice, which picks one of them for
+/// matrices of a few thousand rows) go through Scotch (Debian's METIS is Scotch's emulation).
+/// Scotch seeds its generator from the clock (`time()`, in seconds) unless it was built with a
+/// fixed seed, and Scotch 7 orders with one thread per core, whose interleaving also changes
+/// the result. The elimination order then changes from run to run, and with it the rounding
+/// of every factorisation: the same problem took 34 to 60 iterations in successive runs.
+/// Reproducible orderings need both a fixed seed (call this before `IpoptSolve`; 1 is the seed
+/// of Scotch's own deterministic builds) and one ordering thread ([`load`] sets
+/// `SCOTCH_PTHREAD_NUMBER=1`; the ordering runs once per solve, so this costs little).
+/// Returns whether the generator was found (Ipopt not built with Scotch: nothing to seed).
+pub fn seed_ordering(seed: i64) -> bool {
+    #[cfg(feature = "vendored")]
+    let f = *ORDERING_SEED.get_or_init(|| {
+        // SAFETY: as in `find_ordering_seed`; the vendored MUMPS is linked into this process.
+        unsafe {
+            libloading::os::unix::Library::this()
+                .get::<ScotchRandomSeed>(b"SCOTCH_randomSeed\0")
+                .ok()
+                .map(|s| *s)
+        }
+    });
+    #[cfg(not(feature = "vendored"))]
+    let f = ORDERING_SEED.get().copied().flatten();
+    match f {
+        // SAFETY: see `find_ordering_seed`.
+        Some(f) => {
+            unsafe { f(seed) };
+            true
+        }
+        None => false,
+    }
+}
+
 /// Load Ipopt (once per process; later calls return the first result). Every other function
 /// of this crate needs a successful `load` first.
 ///
@@ -243,8 +298,20 @@ static API: std::sync::OnceLock<Result<Api, String>> = std::sync::OnceLock::new(
 /// pulls in (MUMPS, BLAS/LAPACK, libstdc++, libgfortran, Scotch, ...) cost about 3 ms at every
 /// process start, which is most of the fixed cost of a command that never calls Ipopt (a static
 /// optimisation of a whole trial takes ~35 ms). A machine without Ipopt can also run those.
+///
+/// Before loading, this sets `SCOTCH_PTHREAD_NUMBER=1` unless the environment already sets it:
+/// see [`seed_ordering`].
 pub fn load() -> Result<&'static Api, &'static str> {
-    API.get_or_init(resolve).as_ref().map_err(String::as_str)
+    API.get_or_init(|| {
+        if std::env::var_os("SCOTCH_PTHREAD_NUMBER").is_none() {
+            // Once per process, before Scotch is loaded. (Rust's own environment access is
+            // locked; no C code of Ipopt's stack runs yet.)
+            std::env::set_var("SCOTCH_PTHREAD_NUMBER", "1");
+        }
+        resolve()
+    })
+    .as_ref()
+    .map_err(String::as_str)
 }
 
 fn api() -> &'static Api {

@@ -225,6 +225,14 @@ impl IpoptSettings {
         if let Some(t) = self.max_cpu_time {
             o.push(("max_cpu_time".into(), Num(t)));
         }
+        if self.linear_solver == LinearSolver::Mumps {
+            // MUMPS's workspace relaxation: Ipopt's default of 1000 % makes every factorisation
+            // allocate (and the kernel zero) 11 times MUMPS's estimate, through fresh `mmap`s.
+            // On the 2D gait tracking that was 0.7 s of system time in a 6.4 s solve; 100 %
+            // gives the same iterates without it. If the estimate is short, MUMPS says so and
+            // Ipopt doubles the relaxation and factorises again. A raw option overrides this.
+            o.push(("mumps_mem_percent".into(), Int(100)));
+        }
         o.extend(self.options.iter().map(|(k, v)| (k.clone(), v.clone())));
         o
     }
