@@ -9,9 +9,11 @@
 //! `Real` bundles nalgebra's [`RealField`] (so `Vector3<T>`, `Matrix3<T>`, `UnitQuaternion<T>`
 //! work) with num-dual's [`DualNum<f64>`] (so `T::from(2.0)` and `x.re()` work).
 
-use nalgebra::RealField;
+use nalgebra::{Const, RealField, SMatrix, SVector, U1};
 pub use num_dual::DualNum;
-use num_dual::{Dual2SVec64, Dual2_64, Dual64, DualSVec64, HyperDual64, HyperDualSVec64};
+use num_dual::{
+    Derivative, Dual2SVec64, Dual2_64, Dual64, DualSVec64, HyperDual64, HyperDualSVec64,
+};
 
 /// A real scalar: `f64` or a forward-mode dual number over `f64`.
 pub trait Real: RealField + DualNum<f64> + Copy + RefArith {
@@ -138,8 +140,164 @@ trait ZeroConst {
 
 ref_arith_sparse!(
     [const N: usize] Dual2SVec64<N> { v1, v2 },
-    [const M: usize, const N: usize] HyperDualSVec64<M, N> { eps1, eps2, eps1eps2 },
 );
+
+impl<const M: usize, const N: usize> ZeroConst for HyperDualSVec64<M, N> {
+    #[inline]
+    fn zero_const(&self) -> bool {
+        self.re == 0.0
+            && self.eps1 == Derivative::none()
+            && self.eps2 == Derivative::none()
+            && self.eps1eps2 == Derivative::none()
+    }
+}
+
+/// `RefArith` for the hyper-dual numbers of the Hessian passes: products summed in place.
+///
+/// num-dual's `&a * &b` forms the ε₁ε₂ part from four temporaries (`a.ε₁ε₂ b`, `a.ε₁ ⊗ b.ε₂`,
+/// `b.ε₁ ⊗ a.ε₂`, `b.ε₁ε₂ a`), each an `Option` of an M×N matrix moved through every sum, and
+/// `a·b + c·d` does it twice more. For the 49-part numbers of the skeleton passes that data
+/// movement cost more than the arithmetic. [`HdSum`] adds every product term straight into one
+/// set of parts. Structural zeros are kept as num-dual keeps them (a part is stored once any
+/// term contributes to it) and constant zeros are skipped as in `ref_arith_sparse`.
+impl<const M: usize, const N: usize> RefArith for HyperDualSVec64<M, N> {
+    const SPARSE: bool = true;
+    #[inline]
+    fn mul_r(&self, o: &Self) -> Self {
+        let mut s = HdSum::zero();
+        s.add_product(self, o, 1.0);
+        s.finish()
+    }
+    #[inline]
+    fn add_r(&self, o: &Self) -> Self {
+        if o.zero_const() {
+            *self
+        } else if self.zero_const() {
+            *o
+        } else {
+            self + o
+        }
+    }
+    #[inline]
+    fn sub_r(&self, o: &Self) -> Self {
+        if o.zero_const() {
+            *self
+        } else {
+            self - o
+        }
+    }
+    #[inline]
+    fn mul2_add(a: &Self, b: &Self, c: &Self, d: &Self) -> Self {
+        let mut s = HdSum::zero();
+        s.add_product(a, b, 1.0);
+        s.add_product(c, d, 1.0);
+        s.finish()
+    }
+    #[inline]
+    fn mul2_sub(a: &Self, b: &Self, c: &Self, d: &Self) -> Self {
+        let mut s = HdSum::zero();
+        s.add_product(a, b, 1.0);
+        s.add_product(c, d, -1.0);
+        s.finish()
+    }
+    #[inline]
+    fn dot3(a: [&Self; 3], b: [&Self; 3]) -> Self {
+        let mut s = HdSum::zero();
+        for (x, y) in a.into_iter().zip(b) {
+            s.add_product(x, y, 1.0);
+        }
+        s.finish()
+    }
+}
+
+/// A sum of hyper-dual products, its parts held as plain matrices (see the `RefArith` impl).
+struct HdSum<const M: usize, const N: usize> {
+    re: f64,
+    e1: Option<SVector<f64, M>>,
+    e2: Option<SMatrix<f64, 1, N>>,
+    e12: Option<SMatrix<f64, M, N>>,
+}
+
+/// `acc += v`, storing the part at its first contribution.
+#[inline(always)]
+fn add_part<const R: usize, const C: usize>(
+    acc: &mut Option<SMatrix<f64, R, C>>,
+    v: SMatrix<f64, R, C>,
+) {
+    match acc {
+        Some(a) => *a += v,
+        None => *acc = Some(v),
+    }
+}
+
+impl<const M: usize, const N: usize> HdSum<M, N> {
+    #[inline(always)]
+    fn zero() -> Self {
+        Self {
+            re: 0.0,
+            e1: None,
+            e2: None,
+            e12: None,
+        }
+    }
+
+    /// `self += s · x · y` (`s` = ±1).
+    #[inline(always)]
+    fn add_product(&mut self, x: &HyperDualSVec64<M, N>, y: &HyperDualSVec64<M, N>, s: f64) {
+        if x.zero_const() || y.zero_const() {
+            return;
+        }
+        let none1 = Derivative::none();
+        let none2 = Derivative::none();
+        let none12 = Derivative::none();
+        let (xr, yr) = (s * x.re, s * y.re);
+        self.re += xr * y.re;
+        let x1 = (x.eps1 != none1).then(|| x.eps1.unwrap_generic(Const::<M>, U1));
+        let y1 = (y.eps1 != none1).then(|| y.eps1.unwrap_generic(Const::<M>, U1));
+        let x2 = (x.eps2 != none2).then(|| x.eps2.unwrap_generic(U1, Const::<N>));
+        let y2 = (y.eps2 != none2).then(|| y.eps2.unwrap_generic(U1, Const::<N>));
+        if let Some(v) = x1 {
+            add_part(&mut self.e1, v * yr);
+        }
+        if let Some(v) = y1 {
+            add_part(&mut self.e1, v * xr);
+        }
+        if let Some(v) = x2 {
+            add_part(&mut self.e2, v * yr);
+        }
+        if let Some(v) = y2 {
+            add_part(&mut self.e2, v * xr);
+        }
+        if x.eps1eps2 != none12 {
+            add_part(
+                &mut self.e12,
+                x.eps1eps2.unwrap_generic(Const::<M>, Const::<N>) * yr,
+            );
+        }
+        if y.eps1eps2 != none12 {
+            add_part(
+                &mut self.e12,
+                y.eps1eps2.unwrap_generic(Const::<M>, Const::<N>) * xr,
+            );
+        }
+        if let (Some(a), Some(b)) = (x1, y2) {
+            add_part(&mut self.e12, (a * s) * b);
+        }
+        if let (Some(a), Some(b)) = (y1, x2) {
+            add_part(&mut self.e12, (a * s) * b);
+        }
+    }
+
+    #[inline(always)]
+    fn finish(self) -> HyperDualSVec64<M, N> {
+        HyperDualSVec64::new(
+            self.re,
+            Derivative::new(self.e1),
+            Derivative::new(self.e2),
+            Derivative::new(self.e12),
+        )
+    }
+}
 
 ref_arith!(
     [] f64,
@@ -214,6 +372,29 @@ mod tests {
                 assert_eq!(dense(&a.mul_r(b)), dense(&(a * b)));
                 assert_eq!(dense(&a.add_r(b)), dense(&(a + b)));
                 assert_eq!(dense(&a.sub_r(b)), dense(&(a - b)));
+                // The fused sums: same parts, and the same structural zeros.
+                for c in &cases {
+                    let close = |x: &H, y: &H| {
+                        let (dx, dy) = (dense(x), dense(y));
+                        assert_eq!(dx.len(), dy.len());
+                        for (u, v) in dx.iter().zip(&dy) {
+                            assert!((u - v).abs() <= 1e-15 * (1.0 + v.abs()), "{x} vs {y}");
+                        }
+                    };
+                    close(&H::mul2_add(a, b, c, a), &(a * b + c * a));
+                    close(&H::mul2_sub(a, b, c, a), &(a * b - c * a));
+                    close(&H::dot3([a, b, c], [c, a, b]), &(a * c + b * a + c * b));
+                    let parts = |x: &H| {
+                        [
+                            x.eps1 == Derivative::none(),
+                            x.eps2 == Derivative::none(),
+                            x.eps1eps2 == Derivative::none(),
+                        ]
+                    };
+                    if !a.zero_const() && !b.zero_const() {
+                        assert_eq!(parts(&a.mul_r(b)), parts(&(a * b)));
+                    }
+                }
             }
         }
     }
