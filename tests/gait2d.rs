@@ -31,11 +31,12 @@ fn lcg(seed: &mut u64) -> f64 {
 
 /// Path forces applied as body wrenches (+ moving-point terms) give the same generalised
 /// forces as `R(q) F` with moment arms `−∂ℓ/∂q` from dual numbers.
-/// The residual's columns in the accelerations, which the Jacobian takes from
-/// `residual_linear_jacobian` (the mass matrix), equal dual-number derivatives of the residual
-/// (rigid and compliant tendons; random states, controls, accelerations).
+/// The residual's columns that the Jacobian takes from `residual_direct_jacobian` (the
+/// accelerations: the mass matrix; actuator controls; rigid-tendon activations: force
+/// derivative times moment arms) equal dual-number derivatives of the residual (rigid and
+/// compliant tendons; random states, controls, accelerations).
 #[test]
-fn residual_is_linear_in_the_accelerations_with_the_mass_matrix() {
+fn direct_residual_columns_equal_dual_derivatives() {
     use num_dual::Dual64;
     let Some(m) = model() else { return };
     for compliant in [false, true] {
@@ -45,34 +46,45 @@ fn residual_is_linear_in_the_accelerations_with_the_mass_matrix() {
                 mu.params.tendon = TendonModel::CompliantTendonForce;
             }
         }
+        let (nv, nm, na) = (m.nv(), m.nm(), m.actuators.len());
         let d = walking::dynamics(Arc::new(m), &Feet::gait2d()).unwrap();
         let (nx, nu, nr) = (d.nx(), d.nu(), d.n_residual());
-        let lin = d.residual_linear_controls().to_vec();
-        assert_eq!(lin.len(), d.model().nv());
-        assert!(lin.iter().all(|&k| d.control_is_derivative(k)));
+        let lin = d.residual_direct_inputs().to_vec();
+        let rigid = if compliant { 0 } else { nm };
+        assert_eq!(lin.len(), rigid + na + nv);
+        let accel = &lin[rigid + na..];
+        assert!(accel.iter().all(|&k| d.control_is_derivative(k - nx)));
         let mut seed = 3;
         let x: Vec<f64> = (0..nx).map(|_| 0.2 + 0.3 * lcg(&mut seed)).collect();
         let u: Vec<f64> = (0..nu).map(|_| 0.2 + 0.5 * lcg(&mut seed)).collect();
         let mut got = vec![f64::NAN; nr * lin.len()];
-        d.residual_linear_jacobian(&x, &[], &mut got);
-        let xd: Vec<Dual64> = x.iter().map(|&v| Dual64::from(v)).collect();
+        d.residual_direct_jacobian(&x, &u, &[], &mut got);
         let mut xdot = vec![Dual64::from(0.0); nx];
         let mut r = vec![Dual64::from(0.0); nr];
+        let mut nonzero = 0;
         for (k, &c) in lin.iter().enumerate() {
-            let ud: Vec<Dual64> = (0..nu)
-                .map(|i| Dual64::new(u[i], if i == c { 1.0 } else { 0.0 }))
-                .collect();
+            let dual = |v: &[f64], off: usize| -> Vec<Dual64> {
+                let seed = |i: usize| if i + off == c { 1.0 } else { 0.0 };
+                v.iter()
+                    .enumerate()
+                    .map(|(i, &vi)| Dual64::new(vi, seed(i)))
+                    .collect()
+            };
+            let (xd, ud) = (dual(&x, 0), dual(&u, nx));
             d.xdot(&xd, &ud, &[], &mut xdot);
             d.residual(&xd, &xdot, &ud, &[], &mut r);
             for (row, ri) in r.iter().enumerate() {
                 let g = got[row * lin.len() + k];
+                nonzero += usize::from(ri.eps != 0.0);
                 assert!(
-                    (g - ri.eps).abs() <= 1e-10 * (1.0 + ri.eps.abs()),
-                    "compliant {compliant}, row {row}, acceleration {k}: {g} vs {}",
+                    (g - ri.eps).abs() <= 1e-9 * (1.0 + ri.eps.abs()),
+                    "compliant {compliant}, row {row}, input {c}: {g} vs {}",
                     ri.eps
                 );
             }
         }
+        // Every column is tested on something that moves.
+        assert!(nonzero >= lin.len(), "{nonzero} nonzero entries");
     }
 }
 

@@ -79,17 +79,20 @@ pub trait PhaseDynamics: Send + Sync {
     fn control_is_derivative(&self, _i: usize) -> bool {
         false
     }
-    /// Controls (indices into `u`) the residual is affine in, with coefficients that depend on
-    /// `(x, p)` only, such as the accelerations of implicit multibody dynamics
-    /// (`∂ID/∂w = M(q)`). Their columns of the residual's Jacobian come from
-    /// [`Self::residual_linear_jacobian`] rather than from dual passes through the residual.
-    fn residual_linear_controls(&self) -> &[usize] {
+    /// Inputs (indices into a point's `ζ = (x, u, p)`: states, then `nx +` control index)
+    /// whose columns of the residual's Jacobian the dynamics computes itself, cheaper than a
+    /// dual pass through the residual: inputs the residual is affine in (the accelerations of
+    /// implicit multibody dynamics, `∂ID/∂w = M(q)`), or that reach it through one simple
+    /// factor (a rigid-tendon activation, through its muscle's force). They come from
+    /// [`Self::residual_direct_jacobian`]; the Jacobian's other passes skip the residual for
+    /// them.
+    fn residual_direct_inputs(&self) -> &[usize] {
         &[]
     }
-    /// `∂F/∂u_k` for the controls `k` of [`Self::residual_linear_controls`], into `out`
-    /// (row-major `n_residual × len`, every entry), exactly. Must not allocate after its
-    /// first call on a thread.
-    fn residual_linear_jacobian(&self, _x: &[f64], _p: &[f64], _out: &mut [f64]) {}
+    /// `∂F/∂ζ_k` at `(x, u, p)` for the inputs `k` of [`Self::residual_direct_inputs`], in
+    /// that order, into `out` (row-major `n_residual × len`, every entry), exactly. Must not
+    /// allocate after its first call on a thread.
+    fn residual_direct_jacobian(&self, _x: &[f64], _u: &[f64], _p: &[f64], _out: &mut [f64]) {}
     /// Whether [`Self::add_residual_hessian`] is implemented. The transcription then takes
     /// the residual's curvature, and the outputs' curvature, from it instead of from
     /// hyper-dual passes over the whole point function.

@@ -204,8 +204,8 @@ pub struct Collocation<D, U> {
     /// First-order passes of a point's goal integrands (the objective gradient): the inputs
     /// they read ([`PointPattern::goals`]).
     pub(super) goal_groups: Vec<SeedGroup>,
-    /// Local columns `nx + k` of the controls the residual is linear in
-    /// ([`crate::ocp::PhaseDynamics::residual_linear_controls`]).
+    /// Local columns whose residual entries the dynamics gives directly
+    /// ([`crate::ocp::PhaseDynamics::residual_direct_inputs`]).
     pub(super) lin_cols: Vec<usize>,
     /// Goal index of each integrand output (effort, tracking, output integrals, user).
     pub(super) slots: Vec<usize>,
@@ -283,12 +283,7 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         me.pattern = me.point_pattern(me.settings.sparsity);
         let nr = me.phase.residual_names.len();
         let nx = me.dims.nx;
-        me.lin_cols = me
-            .dynamics
-            .residual_linear_controls()
-            .iter()
-            .map(|&k| nx + k)
-            .collect();
+        me.lin_cols = me.dynamics.residual_direct_inputs().to_vec();
         me.jac_groups = me
             .pattern
             .jacobian_groups(nx, nr, me.layout.nzeta(), &me.lin_cols);

@@ -16,9 +16,9 @@
 //! The constraint Jacobian takes first-order passes over groups of inputs; the passes of
 //! inputs no residual row reads (the excitations, which only the activation dynamics sees)
 //! skip the residual ([`crate::ad::AdWorkspace::jacobian_seeded`]), and so do those of the
-//! controls the residual is linear in (the accelerations), whose residual columns the
-//! dynamics gives directly (`M(q)`:
-//! [`crate::ocp::PhaseDynamics::residual_linear_jacobian`]). The goal gradient seeds only
+//! inputs whose residual columns the dynamics gives directly (for muscle-driven dynamics:
+//! the accelerations, the actuator controls and rigid-tendon activations;
+//! [`crate::ocp::PhaseDynamics::residual_direct_jacobian`]). The goal gradient seeds only
 //! the inputs some goal integrand reads ([`super::pattern::PointPattern::goals`]) and runs
 //! over threads like the other point passes.
 //!
@@ -283,10 +283,11 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
                     let (groups, nx) = (&self.jac_groups, self.dims.nx);
                     let skip = nx..nx + self.phase.residual_names.len();
                     ad.jacobian_seeded(&f, &light, &zeta[..nzeta], groups, skip, out, jac);
-                    // The residual's columns of its linear controls (light above).
+                    // The residual's columns of its linear inputs (light above).
                     if !self.lin_cols.is_empty() {
-                        let (x, p) = (&zeta[..nx], &zeta[nx + self.dims.nu..nzeta]);
-                        self.dynamics.residual_linear_jacobian(x, p, lin);
+                        let (x, up) = zeta[..nzeta].split_at(nx);
+                        let (u, p) = up.split_at(self.dims.nu);
+                        self.dynamics.residual_direct_jacobian(x, u, p, lin);
                         let (nl, nr) = (self.lin_cols.len(), self.phase.residual_names.len());
                         for r in 0..nr {
                             for (k, &c) in self.lin_cols.iter().enumerate() {

@@ -135,16 +135,16 @@ impl PointPattern {
 impl PointPattern {
     /// Seed groups of the constraint Jacobian of a point with `nx` dynamics rows followed by
     /// `nr` residual rows: the inputs some residual row reads, then (light: their passes may
-    /// skip the residual) the inputs only the other rows read and the inputs in `linear`,
+    /// skip the residual) the inputs only the other rows read and the inputs in `direct`,
     /// whose residual columns the dynamics supplies
-    /// ([`crate::ocp::PhaseDynamics::residual_linear_jacobian`]). Inputs no row reads are
+    /// ([`crate::ocp::PhaseDynamics::residual_direct_jacobian`]). Inputs no row reads are
     /// left out.
     pub fn jacobian_groups(
         &self,
         nx: usize,
         nr: usize,
         nzeta: usize,
-        linear: &[usize],
+        direct: &[usize],
     ) -> Vec<SeedGroup> {
         let m = self.jac.len() / nzeta.max(1);
         let reads = |a: usize, rows: std::ops::Range<usize>| {
@@ -152,7 +152,7 @@ impl PointPattern {
         };
         let (heavy, light): (Vec<usize>, Vec<usize>) = (0..nzeta)
             .filter(|&a| reads(a, 0..m))
-            .partition(|&a| reads(a, nx..nx + nr) && !linear.contains(&a));
+            .partition(|&a| reads(a, nx..nx + nr) && !direct.contains(&a));
         [
             SeedGroup::pack(&heavy, false),
             SeedGroup::pack(&light, true),

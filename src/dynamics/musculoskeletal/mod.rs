@@ -39,6 +39,7 @@ use crate::model::muscle::{ActivationKind, TendonModel};
 use crate::model::{Model, ModelData};
 use crate::ocp::{Bounds, PhaseDynamics};
 use crate::scalar::Real;
+use num_dual::Dual64;
 use std::sync::Arc;
 
 /// Why a model cannot be used as muscle-driven collocation dynamics.
@@ -91,8 +92,12 @@ pub struct MuscleDriven {
     metabolics: Option<Bhargava2004>,
     coordinate_paths: Vec<String>,
     plan: hessian::Plan,
-    /// The acceleration controls (indices into `u`): the residual is linear in them.
-    accel: Vec<usize>,
+    /// The inputs whose residual columns [`PhaseDynamics::residual_direct_jacobian`] gives
+    /// (indices into `ζ = (x, u)`): rigid-tendon activations, actuator controls,
+    /// accelerations, in that order.
+    linear: Vec<usize>,
+    /// The rigid-tendon muscles.
+    rigid: Vec<usize>,
     owner: u64,
 }
 
@@ -105,7 +110,8 @@ impl Clone for MuscleDriven {
             metabolics: self.metabolics.clone(),
             coordinate_paths: self.coordinate_paths.clone(),
             plan: self.plan.clone(),
-            accel: self.accel.clone(),
+            linear: self.linear.clone(),
+            rigid: self.rigid.clone(),
             owner: scratch::new_owner(),
         }
     }
@@ -126,6 +132,8 @@ struct Work<T: Real> {
     tau: Vec<T>,
     /// A scratch vector of length nv (constants lifted to `T`).
     va: Vec<T>,
+    /// Moment arms `nm × nq` ([`Model::moment_arms_by_virtual_work`]).
+    arms: Vec<f64>,
 }
 
 impl MuscleDriven {
@@ -142,13 +150,19 @@ impl MuscleDriven {
                 return Err(MuscleDrivenError::NoActivation(m.name().into()));
             }
         }
-        let compliant = (0..model.nm())
-            .filter(|&i| model.muscles.muscles[i].params.tendon != TendonModel::Rigid)
-            .collect();
+        let (compliant, rigid): (Vec<usize>, Vec<usize>) = (0..model.nm())
+            .partition(|&i| model.muscles.muscles[i].params.tendon != TendonModel::Rigid);
         let coordinate_paths = coordinate_paths(&model);
         let plan = hessian::Plan::new(&model);
-        let a0 = model.nm() + model.actuators.len();
-        let accel = (a0..a0 + model.nv()).collect();
+        // ζ = (q, v, a, f̃T | e, u_act, w, df̃T/dt).
+        let (nq, nm) = (model.nq(), model.nm());
+        let nx = 2 * nq + nm + compliant.len();
+        let c0 = nx + nm;
+        let linear = rigid
+            .iter()
+            .map(|&i| 2 * nq + i)
+            .chain(c0..c0 + model.actuators.len() + model.nv())
+            .collect();
         Ok(Self {
             model,
             compliant,
@@ -156,7 +170,8 @@ impl MuscleDriven {
             metabolics: None,
             coordinate_paths,
             plan,
-            accel,
+            linear,
+            rigid,
             owner: scratch::new_owner(),
         })
     }
@@ -279,6 +294,7 @@ impl MuscleDriven {
             ds: vec![T::zero(); nm],
             tau: vec![T::zero(); nv],
             va: vec![T::zero(); nv],
+            arms: vec![0.0; nm * nv],
         }
     }
 
@@ -407,23 +423,54 @@ impl PhaseDynamics for MuscleDriven {
             },
         )
     }
-    fn residual_linear_controls(&self) -> &[usize] {
-        &self.accel
+    fn residual_direct_inputs(&self) -> &[usize] {
+        &self.linear
     }
-    /// `∂F/∂w`: the mass matrix `M(q)` on the inverse-dynamics rows (RNEA is linear in the
-    /// accelerations), zero on the tendon rows.
-    fn residual_linear_jacobian(&self, x: &[f64], _p: &[f64], out: &mut [f64]) {
-        let nv = self.model.nv();
+    /// Columns of the inverse-dynamics rows `ID(q, v, w) − τ_path − τ_act − τ_limit`:
+    /// - a rigid-tendon activation `a_i` reaches them only through its tendon force `F_T,i`,
+    ///   and `τ_path = Σ_i F_T,i r_i` (moment arms `r_i = −∂ℓ_i/∂q`, by virtual work): column
+    ///   `−(∂F_T,i/∂a_i) r_i`, with `∂F_T,i/∂a_i` from one `Dual64` evaluation of the muscle;
+    /// - an actuator control `u_k`: `−F_opt,k` on its coordinate's row;
+    /// - the accelerations `w`: the mass matrix `M(q)` (RNEA is linear in them).
+    ///
+    /// The tendon rows read none of these.
+    fn residual_direct_jacobian(&self, x: &[f64], _u: &[f64], _p: &[f64], out: &mut [f64]) {
+        let m = &*self.model;
+        let (nq, nv, nl) = (m.nq(), m.nv(), self.linear.len());
         out.iter_mut().for_each(|v| *v = 0.0);
         scratch::with(
             self.owner,
             || self.work::<f64>(),
             |w| {
-                let q = &x[..self.model.nq()];
-                let mm = self.model.skeleton.mass_matrix(&mut w.data.skeleton, q);
+                let (q, v) = (&x[..nq], &x[nq..2 * nq]);
+                let mut col = 0;
+                if !self.rigid.is_empty() {
+                    m.skeleton.forward_velocities(&mut w.data.skeleton, q, v);
+                    m.path_lengths_and_speeds(&mut w.data, q, v);
+                    m.moment_arms_by_virtual_work(&mut w.data, q, &mut w.arms)
+                        .expect("point paths and nq = nv (checked in MuscleDriven::new)");
+                    for &i in &self.rigid {
+                        let (l, s) = (w.data.lengths[i], w.data.speeds[i]);
+                        let a = Dual64::new(x[2 * nq + i], 1.0);
+                        let mus = &m.muscles.muscles[i];
+                        let dfda = mus
+                            .rigid(a, Dual64::from(l), Dual64::from(s))
+                            .tendon_force
+                            .eps;
+                        for r in 0..nv {
+                            out[r * nl + col] = -dfda * w.arms[i * nq + r];
+                        }
+                        col += 1;
+                    }
+                }
+                for a in &m.actuators {
+                    out[a.coordinate * nl + col] = -a.optimal_force;
+                    col += 1;
+                }
+                let mm = m.skeleton.mass_matrix(&mut w.data.skeleton, q);
                 for r in 0..nv {
                     for k in 0..nv {
-                        out[r * nv + k] = mm[(r, k)];
+                        out[r * nl + col + k] = mm[(r, k)];
                     }
                 }
             },
