@@ -3,7 +3,7 @@
 //! Prints one JSON object per problem on stdout and writes the solutions and GRF tables.
 //!
 //! `cargo bench --bench gait2d -- [--intervals N] [--out DIR] [--problem tracking|both]
-//! [--ipopt NAME=VALUE ...]`
+//! [--ipopt NAME=VALUE ...] [--ordering-seed K]`
 //! (default 50 intervals, `results/gait2d/sinew`). Needs `../shared`. The Moco side:
 //! `benches/peers/moco_gait2d.py`. `-- --scaling` instead times one full derivative
 //! evaluation (f, ∇f, g, Jacobian, Hessian) of the tracking NLP at 25, 50, 100, 200 intervals
@@ -48,6 +48,11 @@ fn ipopt(log: PathBuf) -> IpoptSettings {
     // restores Ipopt's default for an A/B run.
     s.options
         .insert("mumps_permuting_scaling".into(), OptionValue::Int(0));
+    // `--ordering-seed K`: another seed of MUMPS's ordering, for the spread of iterations
+    // that rounding alone gives.
+    if let Some(k) = arg("--ordering-seed") {
+        s.ordering_seed = k.parse().expect("--ordering-seed K");
+    }
     // `--ipopt NAME=VALUE` (repeatable): an extra raw Ipopt option, for A/B runs.
     let a: Vec<String> = std::env::args().collect();
     for w in a.windows(2).filter(|w| w[0] == "--ipopt") {

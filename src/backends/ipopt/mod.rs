@@ -191,8 +191,8 @@ impl IpoptSolver {
             out.z_l.copy_from_slice(&w.z_lower);
             out.z_u.copy_from_slice(&w.z_upper);
         }
-        // Same problem, same iterations: fix the seed of MUMPS's ordering (see there).
-        ffi::seed_ordering(1);
+        // Same problem and seed, same iterations (see `ipopt_sys::seed_ordering`).
+        ffi::seed_ordering(settings.ordering_seed.into());
         let code = {
             ctx.start = Instant::now();
             // SAFETY: all arrays sized n or m; ctx outlives the call and is only touched by callbacks.

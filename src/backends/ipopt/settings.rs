@@ -119,6 +119,12 @@ pub struct IpoptSettings {
     pub nlp_scaling: NlpScalingMethod,
     /// Warm start from the initial guess (`warm_start_init_point`).
     pub warm_start: bool,
+    /// Seed of the random numbers in MUMPS's graph-partitioning orderings (Scotch; see
+    /// `ipopt_sys::seed_ordering`). A fixed seed makes a solve repeat bit for bit; another seed
+    /// gives another, equally valid elimination order, whose rounding can change the iterates
+    /// of a nonconvex problem by a few iterations: a cheap check of how much a result or an
+    /// iteration count owes to rounding.
+    pub ordering_seed: u32,
     /// Raw options passed verbatim (e.g. `bound_relax_factor = 0.0`).
     pub options: BTreeMap<String, OptionValue>,
 }
@@ -142,6 +148,7 @@ impl Default for IpoptSettings {
             mu_strategy: MuStrategy::Monotone,
             nlp_scaling: NlpScalingMethod::GradientBased,
             warm_start: false,
+            ordering_seed: 1,
             options: BTreeMap::new(),
         }
     }
@@ -268,10 +275,14 @@ mod tests {
     #[test]
     fn toml_table_maps_onto_settings() {
         let s: IpoptSettings = toml::from_str(
-            "tol = 1e-4\nhessian = 'limited-memory'\n[options]\nbound_relax_factor = 0.0\nmax_soc = 2",
+            "tol = 1e-4\nhessian = 'limited-memory'\nordering_seed = 3\n[options]\nbound_relax_factor = 0.0\nmax_soc = 2",
         )
         .unwrap();
         assert_eq!(s.hessian, Hessian::LimitedMemory);
+        assert_eq!(
+            (s.ordering_seed, IpoptSettings::default().ordering_seed),
+            (3, 1)
+        );
         assert_eq!(s.options["max_soc"], OptionValue::Int(2));
         let bad = toml::from_str::<IpoptSettings>("tole = 1e-4");
         assert!(bad.unwrap_err().to_string().contains("tole"));
