@@ -93,36 +93,25 @@ macro_rules! ref_arith {
 /// would have stored zeros. (One difference: a constant zero times a non-finite number is zero
 /// here, not NaN. These types only serve Hessians, which Ipopt asks for only at points where the
 /// `f64` constraint values were finite; a NaN there is reported with the offending row.)
+///
+/// Each type names its product (`mul_r`) and may add fused methods.
 macro_rules! ref_arith_sparse {
-    ($([$($g:tt)*] $t:ty { $($part:ident),* }),* $(,)?) => {$(
+    ($([$($g:tt)*] $t:ty { $($part:ident),* } mul: $mul:expr, fused { $($extra:item)* }),* $(,)?) => {$(
         impl<$($g)*> RefArith for $t {
             const SPARSE: bool = true;
             #[inline]
             fn mul_r(&self, o: &Self) -> Self {
-                if self.zero_const() || o.zero_const() {
-                    Self::from_re(0.0)
-                } else {
-                    self * o
-                }
+                $mul(self, o)
             }
             #[inline]
             fn add_r(&self, o: &Self) -> Self {
-                if o.zero_const() {
-                    *self
-                } else if self.zero_const() {
-                    *o
-                } else {
-                    self + o
-                }
+                sum_skipping_zero(self, o, false)
             }
             #[inline]
             fn sub_r(&self, o: &Self) -> Self {
-                if o.zero_const() {
-                    *self
-                } else {
-                    self - o
-                }
+                sum_skipping_zero(self, o, true)
             }
+            $($extra)*
         }
         impl<$($g)*> ZeroConst for $t {
             #[inline]
@@ -138,54 +127,55 @@ trait ZeroConst {
     fn zero_const(&self) -> bool;
 }
 
-ref_arith_sparse!(
-    [const N: usize] Dual2SVec64<N> { v1, v2 },
-);
-
-impl<const M: usize, const N: usize> ZeroConst for HyperDualSVec64<M, N> {
-    #[inline]
-    fn zero_const(&self) -> bool {
-        self.re == 0.0
-            && self.eps1 == Derivative::none()
-            && self.eps2 == Derivative::none()
-            && self.eps1eps2 == Derivative::none()
+/// `a + b` (or `a − b`), returning an operand alone when the other is a constant zero
+/// (`0 − b` is computed).
+#[inline]
+fn sum_skipping_zero<T>(a: &T, b: &T, subtract: bool) -> T
+where
+    T: ZeroConst + Copy,
+    for<'x> &'x T: std::ops::Add<&'x T, Output = T> + std::ops::Sub<&'x T, Output = T>,
+{
+    if b.zero_const() {
+        *a
+    } else if subtract {
+        a - b
+    } else if a.zero_const() {
+        *b
+    } else {
+        a + b
     }
 }
 
-/// `RefArith` for the hyper-dual numbers of the Hessian passes: products summed in place.
-///
-/// num-dual's `&a * &b` forms the ε₁ε₂ part from four temporaries (`a.ε₁ε₂ b`, `a.ε₁ ⊗ b.ε₂`,
-/// `b.ε₁ ⊗ a.ε₂`, `b.ε₁ε₂ a`), each an `Option` of an M×N matrix moved through every sum, and
-/// `a·b + c·d` does it twice more. For the 49-part numbers of the skeleton passes that data
-/// movement cost more than the arithmetic. [`HdSum`] adds every product term straight into one
-/// set of parts. Structural zeros are kept as num-dual keeps them (a part is stored once any
-/// term contributes to it) and constant zeros are skipped as in `ref_arith_sparse`.
-impl<const M: usize, const N: usize> RefArith for HyperDualSVec64<M, N> {
-    const SPARSE: bool = true;
-    #[inline]
-    fn mul_r(&self, o: &Self) -> Self {
+/// A product with constant zeros skipped (see `ref_arith_sparse`).
+#[inline]
+fn mul_skipping_zero<T>(a: &T, b: &T) -> T
+where
+    T: ZeroConst + Copy + From<f64>,
+    for<'x> &'x T: std::ops::Mul<&'x T, Output = T>,
+{
+    if a.zero_const() || b.zero_const() {
+        T::from(0.0)
+    } else {
+        a * b
+    }
+}
+
+// The hyper-dual numbers of the Hessian passes sum their products in place. num-dual's
+// `&a * &b` forms the ε₁ε₂ part from four temporaries (`a.ε₁ε₂ b`, `a.ε₁ ⊗ b.ε₂`,
+// `b.ε₁ ⊗ a.ε₂`, `b.ε₁ε₂ a`), each an `Option` of an M×N matrix moved through every sum, and
+// `a·b + c·d` does it twice more. For the 49-part numbers of the skeleton passes that data
+// movement cost more than the arithmetic. `HdSum` adds every product term straight into one
+// set of parts. Structural zeros are kept as num-dual keeps them (a part is stored once any
+// term contributes to it) and constant zeros are skipped as for the other sparse types.
+ref_arith_sparse!(
+    [const N: usize] Dual2SVec64<N> { v1, v2 } mul: mul_skipping_zero, fused {},
+    [const M: usize, const N: usize] HyperDualSVec64<M, N> { eps1, eps2, eps1eps2 }
+    mul: |a, b| {
         let mut s = HdSum::zero();
-        s.add_product(self, o, 1.0);
+        s.add_product(a, b, 1.0);
         s.finish()
-    }
-    #[inline]
-    fn add_r(&self, o: &Self) -> Self {
-        if o.zero_const() {
-            *self
-        } else if self.zero_const() {
-            *o
-        } else {
-            self + o
-        }
-    }
-    #[inline]
-    fn sub_r(&self, o: &Self) -> Self {
-        if o.zero_const() {
-            *self
-        } else {
-            self - o
-        }
-    }
+    },
+    fused {
     #[inline]
     fn mul2_add(a: &Self, b: &Self, c: &Self, d: &Self) -> Self {
         let mut s = HdSum::zero();
@@ -208,7 +198,8 @@ impl<const M: usize, const N: usize> RefArith for HyperDualSVec64<M, N> {
         }
         s.finish()
     }
-}
+    },
+);
 
 /// A sum of hyper-dual products, its parts held as plain matrices (see the `RefArith` impl).
 struct HdSum<const M: usize, const N: usize> {
