@@ -265,8 +265,9 @@ fn find_ordering_seed(lib: &libloading::Library) {
 /// the result. The elimination order then changes from run to run, and with it the rounding
 /// of every factorisation: the same problem took 34 to 60 iterations in successive runs.
 /// Reproducible orderings need both a fixed seed (call this before `IpoptSolve`; sinew's
-/// default is 1, the seed of Scotch's own deterministic builds) and one ordering thread ([`load`] sets
-/// `SCOTCH_PTHREAD_NUMBER=1`; the ordering runs once per solve, so this costs little).
+/// default is 1, the seed of Scotch's own deterministic builds) and one ordering thread
+/// ([`load`] sets `SCOTCH_PTHREAD_NUMBER=1`; the ordering runs once per solve, so this costs
+/// little).
 /// Returns whether the generator was found (Ipopt not built with Scotch: nothing to seed).
 pub fn seed_ordering(seed: i64) -> bool {
     #[cfg(feature = "vendored")]

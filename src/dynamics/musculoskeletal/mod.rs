@@ -95,7 +95,7 @@ pub struct MuscleDriven {
     /// The inputs whose residual columns [`PhaseDynamics::residual_direct_jacobian`] gives
     /// (indices into `ζ = (x, u)`): rigid-tendon activations, actuator controls,
     /// accelerations, in that order.
-    linear: Vec<usize>,
+    direct: Vec<usize>,
     /// The rigid-tendon muscles.
     rigid: Vec<usize>,
     owner: u64,
@@ -110,7 +110,7 @@ impl Clone for MuscleDriven {
             metabolics: self.metabolics.clone(),
             coordinate_paths: self.coordinate_paths.clone(),
             plan: self.plan.clone(),
-            linear: self.linear.clone(),
+            direct: self.direct.clone(),
             rigid: self.rigid.clone(),
             owner: scratch::new_owner(),
         }
@@ -158,7 +158,7 @@ impl MuscleDriven {
         let (nq, nm) = (model.nq(), model.nm());
         let nx = 2 * nq + nm + compliant.len();
         let c0 = nx + nm;
-        let linear = rigid
+        let direct = rigid
             .iter()
             .map(|&i| 2 * nq + i)
             .chain(c0..c0 + model.actuators.len() + model.nv())
@@ -170,7 +170,7 @@ impl MuscleDriven {
             metabolics: None,
             coordinate_paths,
             plan,
-            linear,
+            direct,
             rigid,
             owner: scratch::new_owner(),
         })
@@ -424,7 +424,7 @@ impl PhaseDynamics for MuscleDriven {
         )
     }
     fn residual_direct_inputs(&self) -> &[usize] {
-        &self.linear
+        &self.direct
     }
     /// Columns of the inverse-dynamics rows `ID(q, v, w) − τ_path − τ_act − τ_limit`:
     /// - a rigid-tendon activation `a_i` reaches them only through its tendon force `F_T,i`,
@@ -436,7 +436,7 @@ impl PhaseDynamics for MuscleDriven {
     /// The tendon rows read none of these.
     fn residual_direct_jacobian(&self, x: &[f64], _u: &[f64], _p: &[f64], out: &mut [f64]) {
         let m = &*self.model;
-        let (nq, nv, nl) = (m.nq(), m.nv(), self.linear.len());
+        let (nq, nv, nl) = (m.nq(), m.nv(), self.direct.len());
         out.iter_mut().for_each(|v| *v = 0.0);
         scratch::with(
             self.owner,
