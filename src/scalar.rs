@@ -61,6 +61,80 @@ pub trait RefArith: Sized {
             .add_r(&a[1].mul_r(b[1]))
             .add_r(&a[2].mul_r(b[2]))
     }
+
+    /// Running sum of products and scaled terms, finished into one number ([`Sum`]).
+    type Acc;
+    /// The empty sum.
+    fn acc_zero() -> Self::Acc;
+    /// `acc += s · a · b`
+    fn acc_mul(acc: &mut Self::Acc, a: &Self, b: &Self, s: f64);
+    /// `acc += c · a`
+    fn acc_scaled(acc: &mut Self::Acc, a: &Self, c: f64);
+    /// `acc += c` (a constant)
+    fn acc_const(acc: &mut Self::Acc, c: f64);
+    /// The sum.
+    fn acc_finish(acc: Self::Acc) -> Self;
+}
+
+/// A sum of products `Σ sₖ aₖ bₖ + Σ cₖ xₖ + c` built term by term.
+///
+/// For the wide hyper-dual numbers every term is added straight into one set of parts, so a
+/// spatial-algebra entry such as `(Rᵀ(m_lin − p × m_ang))ᵢ + c_ᵢ + (v × v_J)ᵢ` costs no
+/// temporary numbers (each is 49 `f64`s and was moved through every intermediate sum). For
+/// the other scalar types it is the plain sum.
+pub struct Sum<T: RefArith>(T::Acc);
+
+impl<T: RefArith> Sum<T> {
+    /// The empty sum.
+    #[inline(always)]
+    pub fn new() -> Self {
+        Self(T::acc_zero())
+    }
+    /// `+ a·b`
+    #[inline(always)]
+    pub fn mul(&mut self, a: &T, b: &T) {
+        T::acc_mul(&mut self.0, a, b, 1.0);
+    }
+    /// `− a·b`
+    #[inline(always)]
+    pub fn sub_mul(&mut self, a: &T, b: &T) {
+        T::acc_mul(&mut self.0, a, b, -1.0);
+    }
+    /// `+ c·a` for a constant `c`; nothing when `c = 0`.
+    #[inline(always)]
+    pub fn scaled(&mut self, a: &T, c: f64) {
+        if c != 0.0 {
+            T::acc_scaled(&mut self.0, a, c);
+        }
+    }
+    /// `+ a`
+    #[inline(always)]
+    pub fn add(&mut self, a: &T) {
+        T::acc_scaled(&mut self.0, a, 1.0);
+    }
+    /// `− a`
+    #[inline(always)]
+    pub fn sub(&mut self, a: &T) {
+        T::acc_scaled(&mut self.0, a, -1.0);
+    }
+    /// `+ c` for a constant `c`.
+    #[inline(always)]
+    pub fn constant(&mut self, c: f64) {
+        if c != 0.0 {
+            T::acc_const(&mut self.0, c);
+        }
+    }
+    /// The sum's value.
+    #[inline(always)]
+    pub fn finish(self) -> T {
+        T::acc_finish(self.0)
+    }
+}
+
+impl<T: RefArith> Default for Sum<T> {
+    fn default() -> Self {
+        Self::new()
+    }
 }
 
 /// `RefArith` through the by-reference operators (`f64`'s and num-dual's).
@@ -78,6 +152,39 @@ macro_rules! ref_arith {
             #[inline]
             fn sub_r(&self, o: &Self) -> Self {
                 self - o
+            }
+            type Acc = Self;
+            #[inline(always)]
+            fn acc_zero() -> Self {
+                Self::from(0.0)
+            }
+            #[inline(always)]
+            fn acc_mul(acc: &mut Self, a: &Self, b: &Self, s: f64) {
+                if s == 1.0 {
+                    *acc += a * b;
+                } else if s == -1.0 {
+                    *acc -= a * b;
+                } else {
+                    *acc += a * b * s;
+                }
+            }
+            #[inline(always)]
+            fn acc_scaled(acc: &mut Self, a: &Self, c: f64) {
+                if c == 1.0 {
+                    *acc += *a;
+                } else if c == -1.0 {
+                    *acc -= *a;
+                } else {
+                    *acc += *a * c;
+                }
+            }
+            #[inline(always)]
+            fn acc_const(acc: &mut Self, c: f64) {
+                *acc += c;
+            }
+            #[inline(always)]
+            fn acc_finish(acc: Self) -> Self {
+                acc
             }
         }
     )*};
@@ -97,6 +204,7 @@ macro_rules! ref_arith {
 /// Each type names its product (`mul_r`) and may add fused methods.
 macro_rules! ref_arith_sparse {
     ($([$($g:tt)*] $t:ty { $($part:ident),* } mul: $mul:expr, fused { $($extra:item)* }),* $(,)?) => {$(
+        #[allow(clippy::redundant_closure_call)]
         impl<$($g)*> RefArith for $t {
             const SPARSE: bool = true;
             #[inline]
@@ -168,7 +276,37 @@ where
 // set of parts. Structural zeros are kept as num-dual keeps them (a part is stored once any
 // term contributes to it) and constant zeros are skipped as for the other sparse types.
 ref_arith_sparse!(
-    [const N: usize] Dual2SVec64<N> { v1, v2 } mul: mul_skipping_zero, fused {},
+    [const N: usize] Dual2SVec64<N> { v1, v2 } mul: mul_skipping_zero, fused {
+    type Acc = Self;
+    #[inline(always)]
+    fn acc_zero() -> Self {
+        Self::from(0.0)
+    }
+    #[inline(always)]
+    fn acc_mul(acc: &mut Self, a: &Self, b: &Self, s: f64) {
+        if a.zero_const() || b.zero_const() {
+            return;
+        }
+        let p = if s == 1.0 { a * b } else { a * b * s };
+        *acc = sum_skipping_zero(acc, &p, false);
+    }
+    #[inline(always)]
+    fn acc_scaled(acc: &mut Self, a: &Self, c: f64) {
+        if a.zero_const() {
+            return;
+        }
+        let t = if c == 1.0 { *a } else { *a * c };
+        *acc = sum_skipping_zero(acc, &t, false);
+    }
+    #[inline(always)]
+    fn acc_const(acc: &mut Self, c: f64) {
+        *acc += c;
+    }
+    #[inline(always)]
+    fn acc_finish(acc: Self) -> Self {
+        acc
+    }
+    },
     [const M: usize, const N: usize] HyperDualSVec64<M, N> { eps1, eps2, eps1eps2 }
     mul: |a, b| {
         let mut s = HdSum::zero();
@@ -198,11 +336,32 @@ ref_arith_sparse!(
         }
         s.finish()
     }
+    type Acc = HdSum<M, N>;
+    #[inline(always)]
+    fn acc_zero() -> HdSum<M, N> {
+        HdSum::zero()
+    }
+    #[inline(always)]
+    fn acc_mul(acc: &mut HdSum<M, N>, a: &Self, b: &Self, s: f64) {
+        acc.add_product(a, b, s);
+    }
+    #[inline(always)]
+    fn acc_scaled(acc: &mut HdSum<M, N>, a: &Self, c: f64) {
+        acc.add_scaled(a, c);
+    }
+    #[inline(always)]
+    fn acc_const(acc: &mut HdSum<M, N>, c: f64) {
+        acc.re += c;
+    }
+    #[inline(always)]
+    fn acc_finish(acc: HdSum<M, N>) -> Self {
+        acc.finish()
+    }
     },
 );
 
 /// A sum of hyper-dual products, its parts held as plain matrices (see the `RefArith` impl).
-struct HdSum<const M: usize, const N: usize> {
+pub struct HdSum<const M: usize, const N: usize> {
     re: f64,
     e1: Option<SVector<f64, M>>,
     e2: Option<SMatrix<f64, 1, N>>,
@@ -279,6 +438,27 @@ impl<const M: usize, const N: usize> HdSum<M, N> {
         }
     }
 
+    /// `self += c · x`.
+    #[inline(always)]
+    fn add_scaled(&mut self, x: &HyperDualSVec64<M, N>, c: f64) {
+        if x.zero_const() {
+            return;
+        }
+        self.re += c * x.re;
+        if x.eps1 != Derivative::none() {
+            add_part(&mut self.e1, x.eps1.unwrap_generic(Const::<M>, U1) * c);
+        }
+        if x.eps2 != Derivative::none() {
+            add_part(&mut self.e2, x.eps2.unwrap_generic(U1, Const::<N>) * c);
+        }
+        if x.eps1eps2 != Derivative::none() {
+            add_part(
+                &mut self.e12,
+                x.eps1eps2.unwrap_generic(Const::<M>, Const::<N>) * c,
+            );
+        }
+    }
+
     #[inline(always)]
     fn finish(self) -> HyperDualSVec64<M, N> {
         HyperDualSVec64::new(
@@ -309,6 +489,34 @@ mod tests {
         let v = q * Vector3::new(T::c(1.0), T::c(2.0), T::c(0.5));
         let m = Matrix3::from_diagonal(&Vector3::new(x, T::c(1.0), T::c(1.0)));
         (m * v).norm()
+    }
+
+    /// [`Sum`] gives the plain sum for every scalar type.
+    #[test]
+    fn sums_equal_plain_arithmetic() {
+        fn diff<T: Real>(a: T, b: T, c: T) -> T {
+            let mut s = Sum::new();
+            s.mul(&a, &b);
+            s.sub_mul(&c, &a);
+            s.scaled(&b, -1.5);
+            s.add(&c);
+            s.sub(&a);
+            s.constant(2.0);
+            s.finish() - (a * b - c * a - b * 1.5 + c - a + T::c(2.0))
+        }
+        assert!(diff(0.3, -1.2, 2.0).abs() < 1e-15);
+        let x = num_dual::Dual2SVec64::<2>::from_re(0.4).derivative(0);
+        let y = num_dual::Dual2SVec64::<2>::from_re(-0.9).derivative(1);
+        let d = diff(x, y, x * y + 1.0);
+        let v1 = d.v1.unwrap_generic(Const::<1>, Const::<2>);
+        let v2 = d.v2.unwrap_generic(Const::<2>, Const::<2>);
+        assert!(d.re.abs() + v1.abs().max() + v2.abs().max() < 1e-15, "{d}");
+        let d = diff(
+            Dual64::from(0.5).derivative(),
+            Dual64::from(1.5),
+            Dual64::from(-0.5),
+        );
+        assert!(d.re.abs() + d.eps.abs() < 1e-15, "{d}");
     }
 
     #[test]
@@ -375,6 +583,15 @@ mod tests {
                     close(&H::mul2_add(a, b, c, a), &(a * b + c * a));
                     close(&H::mul2_sub(a, b, c, a), &(a * b - c * a));
                     close(&H::dot3([a, b, c], [c, a, b]), &(a * c + b * a + c * b));
+                    let mut acc = Sum::new();
+                    acc.mul(a, b);
+                    acc.sub_mul(c, a);
+                    acc.scaled(b, 2.5);
+                    acc.scaled(c, 0.0);
+                    acc.sub(c);
+                    acc.constant(0.75);
+                    let plain = a * b - c * a + *b * 2.5 - *c + 0.75;
+                    close(&acc.finish(), &plain);
                     let parts = |x: &H| {
                         [
                             x.eps1 == Derivative::none(),

@@ -28,6 +28,8 @@ pub struct SkeletonData<T: Real> {
     pub(crate) f: Vec<Vector6<T>>,
     /// Constant spatial inertias about the body origins.
     pub(crate) inertia: Vec<SpatialInertia<T>>,
+    /// The same in `f64` (the RNEA multiplies by constants).
+    pub(crate) inertia_f: Vec<SpatialInertia<f64>>,
     /// Composite inertias (CRBA).
     pub(crate) ic: Vec<SpatialInertia<T>>,
     /// Joint frames in parent (`P`) and child (`C`) bodies, and `C⁻¹`.
@@ -54,10 +56,18 @@ impl Skeleton {
         let nv = self.nv;
         let pose = |o: &super::Offset| Pose::from_f64(&o.rotation, &o.translation);
         let co: Vec<Pose<f64>> = self.nodes.iter().map(|n| pose(&n.child_offset)).collect();
-        let inertia = self
+        let inertia_f: Vec<SpatialInertia<f64>> = self
             .nodes
             .iter()
             .map(|n| SpatialInertia::from_body(n.body.mass, &n.body.com, &n.body.inertia))
+            .collect();
+        let inertia = inertia_f
+            .iter()
+            .map(|i| SpatialInertia {
+                m: T::c(i.m),
+                h: i.h.map(T::c),
+                i: i.i.map(T::c),
+            })
             .collect();
         SkeletonData {
             x_parent: vec![Pose::identity(); nb],
@@ -69,6 +79,7 @@ impl Skeleton {
             a: vec![Vector6::zeros(); nb],
             f: vec![Vector6::zeros(); nb],
             inertia,
+            inertia_f,
             ic: inertia_zero(nb),
             po: self.nodes.iter().map(|n| pose(&n.parent_offset)).collect(),
             co_inv: co.iter().map(|p| p.inverse()).collect(),

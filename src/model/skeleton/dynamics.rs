@@ -7,9 +7,9 @@
 //! (see [`wrench_at_point`](super::spatial::wrench_at_point)); pass `&[]` for none.
 
 use super::data::SkeletonData;
-use super::spatial::{add6, axpy6, cross_force, cross_motion, dot6, join, sub6};
+use super::spatial::{cross_force_into, cross_motion_into, dot6, join};
 use super::{Skeleton, SkeletonError};
-use crate::scalar::Real;
+use crate::scalar::{Real, Sum};
 use nalgebra::{DMatrix, Vector3, Vector6};
 
 impl Skeleton {
@@ -98,7 +98,9 @@ impl Skeleton {
         d.f[0] = Vector6::zeros();
     }
 
-    /// Acceleration and own wrench (before adding children) of body `i`.
+    /// Acceleration and own wrench (before adding children) of body `i`: each entry of
+    /// `aᵢ = X_λi⁻¹ a_λ + c_J + vᵢ × v_J + Sᵢ v̇ᵢ` and of `fᵢ = Iᵢ aᵢ + vᵢ ×* Iᵢ vᵢ − fᵢᵉˣᵗ` is
+    /// one [`Sum`], written in place.
     pub(crate) fn rnea_forward_body<T: Real>(
         &self,
         d: &mut SkeletonData<T>,
@@ -107,21 +109,37 @@ impl Skeleton {
         f_ext: &[Vector6<T>],
     ) {
         let n = &self.nodes[i];
-        let mut a = add6(
-            &add6(&d.x_parent[i].motion_to_child(&d.a[n.parent]), &d.c_j[i]),
-            &cross_motion(&d.v[i], &d.v_j[i]),
-        );
         let range = n.v_start..n.v_start + n.joint.nv();
-        for (sk, ak) in d.s[range.clone()].iter().zip(&vdot[range]) {
-            axpy6(&mut a, sk, ak);
+        let (done, rest) = d.a.split_at_mut(i);
+        let (ap, a) = (&done[n.parent], &mut rest[0]);
+        let x = &d.x_parent[i];
+        let pw = x.p_cross(ap, 0);
+        let (v, vj, cj) = (&d.v[i], &d.v_j[i], &d.c_j[i]);
+        for c in 0..6 {
+            let mut s = Sum::new();
+            x.motion_to_child_into(ap, &pw, c, &mut s);
+            s.add(&cj[c]);
+            cross_motion_into(v, vj, c, &mut s);
+            for (sk, ak) in d.s[range.clone()].iter().zip(&vdot[range.clone()]) {
+                s.mul(&sk[c], ak);
+            }
+            a[c] = s.finish();
         }
-        let iv = d.inertia[i].mul(&d.v[i]);
-        let mut f = add6(&d.inertia[i].mul(&a), &cross_force(&d.v[i], &iv));
-        d.a[i] = a;
-        if !f_ext.is_empty() {
-            f = sub6(&f, &d.x_world[i].force_to_child(&f_ext[i]));
+        let inertia = &d.inertia_f[i];
+        let iv = inertia.mul_of(v);
+        let ext = f_ext
+            .get(i)
+            .map(|fe| (&d.x_world[i], fe, d.x_world[i].p_cross(fe, 3)));
+        let f = &mut d.f[i];
+        for c in 0..6 {
+            let mut s = Sum::new();
+            inertia.mul_into_of(a, c, &mut s);
+            cross_force_into(v, &iv, c, &mut s);
+            if let Some((xw, fe, pf)) = &ext {
+                xw.force_to_child_sub(fe, pf, c, &mut s);
+            }
+            f[c] = s.finish();
         }
-        d.f[i] = f;
     }
 
     /// Backward pass: `τ = Sᵀf`, accumulating each body's wrench into its parent.
@@ -136,8 +154,16 @@ impl Skeleton {
         for k in n.v_start..n.v_start + n.joint.nv() {
             d.tau[k] = dot6(&d.s[k], &d.f[i]);
         }
-        let fp = d.x_parent[i].force_to_parent(&d.f[i]);
-        d.f[n.parent] = add6(&d.f[n.parent], &fp);
+        let (done, rest) = d.f.split_at_mut(i);
+        let (fp, fi) = (&mut done[n.parent], &rest[0]);
+        let x = &d.x_parent[i];
+        let fl = x.rot_lin(fi);
+        for c in 0..6 {
+            let mut s = Sum::new();
+            s.add(&fp[c]);
+            x.force_to_parent_into(fi, &fl, c, &mut s);
+            fp[c] = s.finish();
+        }
     }
 
     /// `out += Jᵀ w`: the generalised force of wrench `w` (ground frame, `[moment about the

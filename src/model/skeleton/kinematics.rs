@@ -8,7 +8,7 @@ use super::data::SkeletonData;
 use super::spatial::{add6, ang, axpy6, compose_into, crossf, lin, mat3_vec, sandwich_into};
 use super::Skeleton;
 use crate::model::PointKinematics;
-use crate::scalar::Real;
+use crate::scalar::{Real, Sum};
 use nalgebra::{Vector3, Vector6};
 
 impl Skeleton {
@@ -98,13 +98,18 @@ impl Skeleton {
         let s = &mut d.s[vs..vs + nv];
         let (xj, c) = n.joint.calc(&q[qs..qs + n.joint.nq()], vj, s);
         let co = &d.co[i];
-        let mut v_j = Vector6::zeros();
-        for (k, sk) in s.iter_mut().enumerate() {
+        for sk in s.iter_mut() {
             *sk = co.motion_to_parent_of(sk);
-            axpy6(&mut v_j, sk, &vj[k]);
+        }
+        let v_j = &mut d.v_j[i];
+        for (c, e) in v_j.iter_mut().enumerate() {
+            let mut acc = Sum::new();
+            for (sk, vk) in s.iter().zip(vj) {
+                acc.mul(&sk[c], vk);
+            }
+            *e = acc.finish();
         }
         d.c_j[i] = co.motion_to_parent_of(&c);
-        d.v_j[i] = v_j;
         sandwich_into(&mut d.x_parent[i], &d.po[i], &xj, &d.co_inv[i]);
     }
 
@@ -115,7 +120,15 @@ impl Skeleton {
         let (done, rest) = d.x_world.split_at_mut(i);
         compose_into(&mut rest[0], &done[p], &d.x_parent[i]);
         if with_v {
-            d.v[i] = add6(&d.x_parent[i].motion_to_child(&d.v[p]), &d.v_j[i]);
+            let (done, rest) = d.v.split_at_mut(i);
+            let (vp, x, vj) = (&done[p], &d.x_parent[i], &d.v_j[i]);
+            let pw = x.p_cross(vp, 0);
+            for (c, e) in rest[0].iter_mut().enumerate() {
+                let mut s = Sum::new();
+                x.motion_to_child_into(vp, &pw, c, &mut s);
+                s.add(&vj[c]);
+                *e = s.finish();
+            }
         }
     }
 

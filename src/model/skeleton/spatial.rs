@@ -7,7 +7,7 @@
 //! mass `m`, centre of mass `c` and rotational inertia `I_c` about the centre of mass is
 //! (seed eq 2.7) `[[I_c + m[c]×[c]×ᵀ, m[c]×], [m[c]×ᵀ, m·1]]`.
 
-use crate::scalar::Real;
+use crate::scalar::{Real, Sum};
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
 /// Rigid transform: pose of a frame B in a frame A, `x_A = r·x_B + p`.
@@ -72,33 +72,120 @@ impl<T: Real> Pose<T> {
     /// Motion vector from B coordinates to A coordinates.
     #[inline]
     pub fn motion_to_parent(&self, m: &Vector6<T>) -> Vector6<T> {
-        let w = mat3_vec6(&self.r, m, 0);
-        let v = add3(&mat3_vec6(&self.r, m, 3), &cross3(&self.p, &w));
-        join(&w, &v)
+        let r = &self.r;
+        let w: [T; 3] = std::array::from_fn(|i| {
+            T::dot3([&r[(i, 0)], &r[(i, 1)], &r[(i, 2)]], [&m[0], &m[1], &m[2]])
+        });
+        Vector6::from_fn(|c, _| {
+            if c < 3 {
+                return w[c];
+            }
+            let k = c - 3;
+            let mut s = Sum::new();
+            for j in 0..3 {
+                s.mul(&r[(k, j)], &m[3 + j]);
+            }
+            s.mul(&self.p[(k + 1) % 3], &w[(k + 2) % 3]);
+            s.sub_mul(&self.p[(k + 2) % 3], &w[(k + 1) % 3]);
+            s.finish()
+        })
+    }
+
+    /// `p × x` with `x` the three entries of `m` from `k` on: the cross term that
+    /// [`Self::motion_to_child_into`] (`k = 0`) and [`Self::force_to_child_into`] (`k = 3`) take.
+    #[inline]
+    pub fn p_cross(&self, m: &Vector6<T>, k: usize) -> [T; 3] {
+        cross_p6(&self.p, m, k)
+    }
+
+    /// `s ± (motion_to_child(m))_c`, with `pw = p × m_ang` ([`Self::p_cross`] at 0).
+    #[inline(always)]
+    pub fn motion_to_child_into(&self, m: &Vector6<T>, pw: &[T; 3], c: usize, s: &mut Sum<T>) {
+        let r = &self.r;
+        if c < 3 {
+            for j in 0..3 {
+                s.mul(&r[(j, c)], &m[j]);
+            }
+        } else {
+            for j in 0..3 {
+                s.mul(&r[(j, c - 3)], &m[3 + j]);
+                s.sub_mul(&r[(j, c - 3)], &pw[j]);
+            }
+        }
     }
 
     /// Motion vector from A coordinates to B coordinates.
     #[inline]
     pub fn motion_to_child(&self, m: &Vector6<T>) -> Vector6<T> {
-        let pw = cross6(&self.p, m, 0);
-        let v = Vector3::from_fn(|i, _| m[3 + i].sub_r(&pw[i]));
-        join(&mat3_tr_vec6(&self.r, m, 0), &mat3_tr_vec(&self.r, &v))
+        let pw = self.p_cross(m, 0);
+        Vector6::from_fn(|c, _| {
+            let mut s = Sum::new();
+            self.motion_to_child_into(m, &pw, c, &mut s);
+            s.finish()
+        })
+    }
+
+    /// `R f_lin`, the linear half of [`Self::force_to_parent`] (input of
+    /// [`Self::force_to_parent_into`]).
+    #[inline]
+    pub fn rot_lin(&self, f: &Vector6<T>) -> [T; 3] {
+        let r = &self.r;
+        std::array::from_fn(|i| {
+            T::dot3([&r[(i, 0)], &r[(i, 1)], &r[(i, 2)]], [&f[3], &f[4], &f[5]])
+        })
+    }
+
+    /// `s + (force_to_parent(f))_c`, with `fl = R f_lin` ([`Self::rot_lin`]).
+    #[inline(always)]
+    pub fn force_to_parent_into(&self, f: &Vector6<T>, fl: &[T; 3], c: usize, s: &mut Sum<T>) {
+        if c < 3 {
+            let r = &self.r;
+            for j in 0..3 {
+                s.mul(&r[(c, j)], &f[j]);
+            }
+            s.mul(&self.p[(c + 1) % 3], &fl[(c + 2) % 3]);
+            s.sub_mul(&self.p[(c + 2) % 3], &fl[(c + 1) % 3]);
+        } else {
+            s.add(&fl[c - 3]);
+        }
     }
 
     /// Force vector from B coordinates to A coordinates.
     #[inline]
     pub fn force_to_parent(&self, f: &Vector6<T>) -> Vector6<T> {
-        let fl = mat3_vec6(&self.r, f, 3);
-        let n = add3(&mat3_vec6(&self.r, f, 0), &cross3(&self.p, &fl));
-        join(&n, &fl)
+        let fl = self.rot_lin(f);
+        Vector6::from_fn(|c, _| {
+            let mut s = Sum::new();
+            self.force_to_parent_into(f, &fl, c, &mut s);
+            s.finish()
+        })
+    }
+
+    /// `s − (force_to_child(f))_c`, with `pf = p × f_lin` ([`Self::p_cross`] at 3).
+    #[inline(always)]
+    pub fn force_to_child_sub(&self, f: &Vector6<T>, pf: &[T; 3], c: usize, s: &mut Sum<T>) {
+        let r = &self.r;
+        if c < 3 {
+            for j in 0..3 {
+                s.sub_mul(&r[(j, c)], &f[j]);
+                s.mul(&r[(j, c)], &pf[j]);
+            }
+        } else {
+            for j in 0..3 {
+                s.sub_mul(&r[(j, c - 3)], &f[3 + j]);
+            }
+        }
     }
 
     /// Force vector from A coordinates to B coordinates.
     #[inline]
     pub fn force_to_child(&self, f: &Vector6<T>) -> Vector6<T> {
-        let pf = cross6(&self.p, f, 3);
-        let n = Vector3::from_fn(|i, _| f[i].sub_r(&pf[i]));
-        join(&mat3_tr_vec(&self.r, &n), &mat3_tr_vec6(&self.r, f, 3))
+        let pf = self.p_cross(f, 3);
+        Vector6::from_fn(|c, _| {
+            let mut s = Sum::new();
+            self.force_to_child_sub(f, &pf, c, &mut s);
+            -s.finish()
+        })
     }
 
     /// 6×6 force transform B → A, `[[R, [p]×R], [0, R]]` (its transpose maps motion A → B).
@@ -113,21 +200,25 @@ impl<T: Real> Pose<T> {
 }
 
 impl Pose<f64> {
-    /// [`Pose::motion_to_parent`] of a motion vector of any scalar (products with `f64`).
+    /// [`Pose::motion_to_parent`] of a motion vector of any scalar (products with `f64`):
+    /// `[R ω; R v + [p]× R ω]`, each entry one sum over `m`.
     #[inline]
     pub fn motion_to_parent_of<T: Real>(&self, m: &Vector6<T>) -> Vector6<T> {
         let a = &self.r;
-        let w = Vector3::from_fn(|i, _| {
-            dot3f([&m[0], &m[1], &m[2]], [a[(i, 0)], a[(i, 1)], a[(i, 2)]])
-        });
-        let pw = crossf(&self.p, &w);
+        let pr = skew(&self.p) * a;
         Vector6::from_fn(|i, _| {
+            let mut s = Sum::new();
             if i < 3 {
-                w[i]
+                for j in 0..3 {
+                    s.scaled(&m[j], a[(i, j)]);
+                }
             } else {
-                let k = i - 3;
-                dot3f([&m[3], &m[4], &m[5]], [a[(k, 0)], a[(k, 1)], a[(k, 2)]]).add_r(&pw[k])
+                for j in 0..3 {
+                    s.scaled(&m[3 + j], a[(i - 3, j)]);
+                    s.scaled(&m[j], pr[(i - 3, j)]);
+                }
             }
+            s.finish()
         })
     }
 }
@@ -141,28 +232,45 @@ pub fn compose_into<T: Real>(out: &mut Pose<T>, a: &Pose<T>, b: &Pose<T>) {
         for j in 0..3 {
             out.r[(i, j)] = T::dot3(row, [&b.r[(0, j)], &b.r[(1, j)], &b.r[(2, j)]]);
         }
-        out.p[i] = T::dot3(row, [&b.p[0], &b.p[1], &b.p[2]]).add_r(&a.p[i]);
+        let mut s = Sum::new();
+        for (rk, pk) in row.into_iter().zip(b.p.iter()) {
+            s.mul(rk, pk);
+        }
+        s.add(&a.p[i]);
+        out.p[i] = s.finish();
     }
 }
 
 /// `out = a ∘ x ∘ b` for constant poses `a`, `b` (the joint frames around a joint transform),
-/// written entry by entry into `out` (a pose of wide duals is kilobytes; no temporary pose is
-/// moved).
+/// written entry by entry into `out`: `R = R_a R_x R_b` and `p = R_a (R_x p_b + p_x) + p_a`,
+/// each entry one sum over the entries of `x` with `f64` coefficients (zero ones skipped).
 #[inline]
 pub fn sandwich_into<T: Real>(out: &mut Pose<T>, a: &Pose<f64>, x: &Pose<T>, b: &Pose<f64>) {
-    // x ∘ b = (R_x R_b, R_x p_b + p_x), then a ∘ (·).
-    let row = |i: usize| [&x.r[(i, 0)], &x.r[(i, 1)], &x.r[(i, 2)]];
-    let r = Matrix3::from_fn(|i, j| dot3f(row(i), [b.r[(0, j)], b.r[(1, j)], b.r[(2, j)]]));
-    let p = Vector3::from_fn(|i, _| dot3f(row(i), [b.p[0], b.p[1], b.p[2]]).add_r(&x.p[i]));
     for i in 0..3 {
-        let ar = [a.r[(i, 0)], a.r[(i, 1)], a.r[(i, 2)]];
         for j in 0..3 {
-            out.r[(i, j)] = dot3f([&r[(0, j)], &r[(1, j)], &r[(2, j)]], ar);
+            let mut s = Sum::new();
+            for k in 0..3 {
+                if a.r[(i, k)] == 0.0 {
+                    continue;
+                }
+                for l in 0..3 {
+                    s.scaled(&x.r[(k, l)], a.r[(i, k)] * b.r[(l, j)]);
+                }
+            }
+            out.r[(i, j)] = s.finish();
         }
-        out.p[i] = dot3f([&p[0], &p[1], &p[2]], ar);
-        if a.p[i] != 0.0 {
-            out.p[i] += a.p[i];
+        let mut s = Sum::new();
+        for k in 0..3 {
+            if a.r[(i, k)] == 0.0 {
+                continue;
+            }
+            for l in 0..3 {
+                s.scaled(&x.r[(k, l)], a.r[(i, k)] * b.p[l]);
+            }
+            s.scaled(&x.p[k], a.r[(i, k)]);
         }
+        s.constant(a.p[i]);
+        out.p[i] = s.finish();
     }
 }
 
@@ -185,36 +293,17 @@ pub fn scalef3<T: Real>(x: &Vector3<f64>, t: T) -> Vector3<T> {
 }
 
 /// `Σ_k c_k x_k` with constant coefficients: zero coefficients are skipped (so structurally
-/// zero entries of rotations and offsets cost nothing), ones are not multiplied.
+/// zero entries of rotations and offsets cost nothing).
 #[inline]
 pub fn dot3f<T: Real>(x: [&T; 3], c: [f64; 3]) -> T {
     if !T::SPARSE {
         return *x[0] * c[0] + *x[1] * c[1] + *x[2] * c[2];
     }
-    // In-place updates: a wide dual is copied once, into the result, not per term.
-    let mut acc = T::zero();
-    let mut started = false;
+    let mut s = Sum::new();
     for (xk, &ck) in x.into_iter().zip(&c) {
-        if ck == 0.0 {
-            continue;
-        }
-        if !started {
-            acc = *xk;
-            if ck != 1.0 {
-                acc *= ck;
-            }
-            started = true;
-        } else if ck == 1.0 {
-            acc += *xk;
-        } else if ck == -1.0 {
-            acc -= *xk;
-        } else {
-            let mut t = *xk;
-            t *= ck;
-            acc += t;
-        }
+        s.scaled(xk, ck);
     }
-    acc
+    s.finish()
 }
 
 /// `p × w` with a constant `p`.
@@ -246,28 +335,6 @@ pub fn mat3_vec<T: Real>(a: &Matrix3<T>, x: &Vector3<T>) -> Vector3<T> {
     Vector3::from_fn(|i, _| T::dot3([&a[(i, 0)], &a[(i, 1)], &a[(i, 2)]], [&x[0], &x[1], &x[2]]))
 }
 
-/// `A x` with `x` the three entries of `m` from `k` on (the angular or linear half).
-#[inline]
-fn mat3_vec6<T: Real>(a: &Matrix3<T>, m: &Vector6<T>, k: usize) -> Vector3<T> {
-    Vector3::from_fn(|i, _| {
-        T::dot3(
-            [&a[(i, 0)], &a[(i, 1)], &a[(i, 2)]],
-            [&m[k], &m[k + 1], &m[k + 2]],
-        )
-    })
-}
-
-/// `Aᵀ x` with `x` the three entries of `m` from `k` on.
-#[inline]
-fn mat3_tr_vec6<T: Real>(a: &Matrix3<T>, m: &Vector6<T>, k: usize) -> Vector3<T> {
-    Vector3::from_fn(|i, _| {
-        T::dot3(
-            [&a[(0, i)], &a[(1, i)], &a[(2, i)]],
-            [&m[k], &m[k + 1], &m[k + 2]],
-        )
-    })
-}
-
 /// `a × b` on borrowed entries (nalgebra's `cross` copies each operand it reads).
 #[inline]
 pub fn cross3<T: Real>(a: &Vector3<T>, b: &Vector3<T>) -> Vector3<T> {
@@ -276,31 +343,6 @@ pub fn cross3<T: Real>(a: &Vector3<T>, b: &Vector3<T>) -> Vector3<T> {
         T::mul2_sub(&a[2], &b[0], &a[0], &b[2]),
         T::mul2_sub(&a[0], &b[1], &a[1], &b[0]),
     )
-}
-
-/// `a × x` with `x` the three entries of `m` from `k` on.
-#[inline]
-fn cross6<T: Real>(a: &Vector3<T>, m: &Vector6<T>, k: usize) -> Vector3<T> {
-    Vector3::new(
-        T::mul2_sub(&a[1], &m[k + 2], &a[2], &m[k + 1]),
-        T::mul2_sub(&a[2], &m[k], &a[0], &m[k + 2]),
-        T::mul2_sub(&a[0], &m[k + 1], &a[1], &m[k]),
-    )
-}
-
-/// `x × y` with `x` from `m` at `k`, `y` from `n` at `l`.
-#[inline]
-fn cross66<T: Real>(m: &Vector6<T>, k: usize, n: &Vector6<T>, l: usize) -> [T; 3] {
-    [
-        T::mul2_sub(&m[k + 1], &n[l + 2], &m[k + 2], &n[l + 1]),
-        T::mul2_sub(&m[k + 2], &n[l], &m[k], &n[l + 2]),
-        T::mul2_sub(&m[k], &n[l + 1], &m[k + 1], &n[l]),
-    ]
-}
-
-#[inline]
-fn add3<T: Real>(a: &Vector3<T>, b: &Vector3<T>) -> Vector3<T> {
-    Vector3::from_fn(|i, _| a[i].add_r(&b[i]))
 }
 
 /// `aᵀ·x` for a 3×3 matrix, written out.
@@ -319,7 +361,10 @@ pub fn scale3<T: Real>(v: &Vector3<T>, t: T) -> Vector3<T> {
 #[inline]
 pub fn axpy6<T: Real>(acc: &mut Vector6<T>, s: &Vector6<T>, t: &T) {
     for i in 0..6 {
-        acc[i] = acc[i].add_r(&s[i].mul_r(t));
+        let mut u = Sum::new();
+        u.add(&acc[i]);
+        u.mul(&s[i], t);
+        acc[i] = u.finish();
     }
 }
 
@@ -338,11 +383,11 @@ pub fn sub6<T: Real>(a: &Vector6<T>, b: &Vector6<T>) -> Vector6<T> {
 /// `aᵀ b` on borrowed entries.
 #[inline]
 pub fn dot6<T: Real>(a: &Vector6<T>, b: &Vector6<T>) -> T {
-    let mut s = a[0].mul_r(&b[0]);
-    for i in 1..6 {
-        s = s.add_r(&a[i].mul_r(&b[i]));
+    let mut s = Sum::new();
+    for i in 0..6 {
+        s.mul(&a[i], &b[i]);
     }
-    s
+    s.finish()
 }
 
 /// Angular (first) half of a spatial vector.
@@ -370,34 +415,70 @@ pub fn skew<T: Real>(a: &Vector3<T>) -> Matrix3<T> {
     Matrix3::new(z, -a[2], a[1], a[2], z, -a[0], -a[1], a[0], z)
 }
 
+/// `p × x` with `x` the three entries of `m` from `k` on.
+#[inline]
+fn cross_p6<T: Real>(p: &Vector3<T>, m: &Vector6<T>, k: usize) -> [T; 3] {
+    std::array::from_fn(|i| {
+        let (i1, i2) = ((i + 1) % 3, (i + 2) % 3);
+        T::mul2_sub(&p[i1], &m[k + i2], &p[i2], &m[k + i1])
+    })
+}
+
+/// `s + (x × y)_i` for `x` the entries of `m` from `k` on and `y` those of `n` from `l` on.
+#[inline(always)]
+fn cross_into<T: Real>(
+    m: &Vector6<T>,
+    k: usize,
+    n: &Vector6<T>,
+    l: usize,
+    i: usize,
+    s: &mut Sum<T>,
+) {
+    let (i1, i2) = ((i + 1) % 3, (i + 2) % 3);
+    s.mul(&m[k + i1], &n[l + i2]);
+    s.sub_mul(&m[k + i2], &n[l + i1]);
+}
+
+/// `s + (m × n)_c`: entry `c` of the motion cross product.
+#[inline(always)]
+pub fn cross_motion_into<T: Real>(m: &Vector6<T>, n: &Vector6<T>, c: usize, s: &mut Sum<T>) {
+    if c < 3 {
+        cross_into(m, 0, n, 0, c, s);
+    } else {
+        cross_into(m, 0, n, 3, c - 3, s);
+        cross_into(m, 3, n, 0, c - 3, s);
+    }
+}
+
+/// `s + (m ×* f)_c`: entry `c` of the force cross product.
+#[inline(always)]
+pub fn cross_force_into<T: Real>(m: &Vector6<T>, f: &Vector6<T>, c: usize, s: &mut Sum<T>) {
+    if c < 3 {
+        cross_into(m, 0, f, 0, c, s);
+        cross_into(m, 3, f, 3, c, s);
+    } else {
+        cross_into(m, 0, f, 3, c - 3, s);
+    }
+}
+
 /// Motion cross product `m × n` (spatial acceleration of a moving motion vector).
 #[inline]
 pub fn cross_motion<T: Real>(m: &Vector6<T>, n: &Vector6<T>) -> Vector6<T> {
-    let [a0, a1, a2] = cross66(m, 0, n, 0);
-    let (b, c) = (cross66(m, 0, n, 3), cross66(m, 3, n, 0));
-    Vector6::new(
-        a0,
-        a1,
-        a2,
-        b[0].add_r(&c[0]),
-        b[1].add_r(&c[1]),
-        b[2].add_r(&c[2]),
-    )
+    Vector6::from_fn(|c, _| {
+        let mut s = Sum::new();
+        cross_motion_into(m, n, c, &mut s);
+        s.finish()
+    })
 }
 
 /// Force cross product `m ×* f`.
 #[inline]
 pub fn cross_force<T: Real>(m: &Vector6<T>, f: &Vector6<T>) -> Vector6<T> {
-    let (a, b) = (cross66(m, 0, f, 0), cross66(m, 3, f, 3));
-    let [c0, c1, c2] = cross66(m, 0, f, 3);
-    Vector6::new(
-        a[0].add_r(&b[0]),
-        a[1].add_r(&b[1]),
-        a[2].add_r(&b[2]),
-        c0,
-        c1,
-        c2,
-    )
+    Vector6::from_fn(|c, _| {
+        let mut s = Sum::new();
+        cross_force_into(m, f, c, &mut s);
+        s.finish()
+    })
 }
 
 /// Spatial inertia about the body origin (seed eq 2.7) from mass, COM and inertia about the COM.
@@ -441,19 +522,28 @@ impl<T: Real> SpatialInertia<T> {
     /// Momentum-like product `I·m` of a motion vector: `[i ω + h × v; m v − h × ω]`.
     #[inline]
     pub fn mul(&self, mv: &Vector6<T>) -> Vector6<T> {
-        let (iw, hv, hw) = (
-            mat3_vec6(&self.i, mv, 0),
-            cross6(&self.h, mv, 3),
-            cross6(&self.h, mv, 0),
-        );
-        Vector6::new(
-            iw[0].add_r(&hv[0]),
-            iw[1].add_r(&hv[1]),
-            iw[2].add_r(&hv[2]),
-            mv[3].mul_r(&self.m).sub_r(&hw[0]),
-            mv[4].mul_r(&self.m).sub_r(&hw[1]),
-            mv[5].mul_r(&self.m).sub_r(&hw[2]),
-        )
+        Vector6::from_fn(|c, _| {
+            let mut s = Sum::new();
+            self.mul_into(mv, c, &mut s);
+            s.finish()
+        })
+    }
+
+    /// `s + (I m)_c` for this inertia (generic entries).
+    #[inline(always)]
+    pub fn mul_into(&self, mv: &Vector6<T>, c: usize, s: &mut Sum<T>) {
+        if c < 3 {
+            for j in 0..3 {
+                s.mul(&self.i[(c, j)], &mv[j]);
+            }
+            s.mul(&self.h[(c + 1) % 3], &mv[3 + (c + 2) % 3]);
+            s.sub_mul(&self.h[(c + 2) % 3], &mv[3 + (c + 1) % 3]);
+        } else {
+            let k = c - 3;
+            s.mul(&mv[c], &self.m);
+            s.sub_mul(&self.h[(k + 1) % 3], &mv[(k + 2) % 3]);
+            s.mul(&self.h[(k + 2) % 3], &mv[(k + 1) % 3]);
+        }
     }
 
     /// The same inertia expressed in the parent frame of `x` (`x_A = R x_B + p`):
@@ -477,6 +567,35 @@ impl<T: Real> SpatialInertia<T> {
             h: self.h + o.h,
             i: self.i + o.i,
         }
+    }
+}
+
+impl SpatialInertia<f64> {
+    /// `s + (I m)_c` for a motion vector of any scalar (products with `f64`).
+    #[inline(always)]
+    pub fn mul_into_of<T: Real>(&self, mv: &Vector6<T>, c: usize, s: &mut Sum<T>) {
+        if c < 3 {
+            for j in 0..3 {
+                s.scaled(&mv[j], self.i[(c, j)]);
+            }
+            s.scaled(&mv[3 + (c + 2) % 3], self.h[(c + 1) % 3]);
+            s.scaled(&mv[3 + (c + 1) % 3], -self.h[(c + 2) % 3]);
+        } else {
+            let k = c - 3;
+            s.scaled(&mv[c], self.m);
+            s.scaled(&mv[(k + 2) % 3], -self.h[(k + 1) % 3]);
+            s.scaled(&mv[(k + 1) % 3], self.h[(k + 2) % 3]);
+        }
+    }
+
+    /// `I m` for a motion vector of any scalar.
+    #[inline]
+    pub fn mul_of<T: Real>(&self, mv: &Vector6<T>) -> Vector6<T> {
+        Vector6::from_fn(|c, _| {
+            let mut s = Sum::new();
+            self.mul_into_of(mv, c, &mut s);
+            s.finish()
+        })
     }
 }
 
