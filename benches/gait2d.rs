@@ -21,6 +21,48 @@ use sinew::transcription::{Collocation, CollocationSettings, Scheme};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+const USAGE: &str = "usage: cargo bench --bench gait2d -- [--intervals N] [--out DIR] \
+[--problem tracking|both] [--ipopt NAME=VALUE ...] [--ordering-seed K] \
+| --scaling [--prediction] [--generic-hessian]";
+
+/// Reject unknown flags and bad values before any work (and before anything is written into
+/// `results/`); `--help` prints the usage.
+fn check_args() {
+    let a: Vec<String> = std::env::args().skip(1).collect();
+    let fail = |msg: String| -> ! {
+        eprintln!("gait2d bench: {msg}\n{USAGE}");
+        std::process::exit(2)
+    };
+    let mut i = 0;
+    while i < a.len() {
+        match a[i].as_str() {
+            "--help" | "-h" => {
+                println!("{USAGE}");
+                std::process::exit(0)
+            }
+            // `cargo bench` passes `--bench` to every bench binary.
+            "--bench" | "--scaling" | "--prediction" | "--generic-hessian" => i += 1,
+            f @ ("--intervals" | "--out" | "--problem" | "--ipopt" | "--ordering-seed") => {
+                let Some(v) = a.get(i + 1) else {
+                    fail(format!("{f} needs a value"))
+                };
+                let ok = match f {
+                    "--intervals" => v.parse::<usize>().is_ok_and(|n| n > 0),
+                    "--problem" => v == "tracking" || v == "both",
+                    "--ipopt" => v.contains('='),
+                    "--ordering-seed" => v.parse::<u32>().is_ok(),
+                    _ => true,
+                };
+                if !ok {
+                    fail(format!("bad value '{v}' for {f}"));
+                }
+                i += 2;
+            }
+            other => fail(format!("unknown argument '{other}'")),
+        }
+    }
+}
+
 fn arg(name: &str) -> Option<String> {
     let a: Vec<String> = std::env::args().collect();
     a.iter()
@@ -115,6 +157,7 @@ fn solve(
 }
 
 fn main() {
+    check_args();
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let dir = root.join("../shared/opensim/example2DWalking");
     if !dir.exists() {
