@@ -118,11 +118,7 @@ impl<T: Real> Pose<T> {
     #[inline]
     pub fn motion_to_child(&self, m: &Vector6<T>) -> Vector6<T> {
         let pw = self.p_cross(m, 0);
-        Vector6::from_fn(|c, _| {
-            let mut s = Sum::new();
-            self.motion_to_child_into(m, &pw, c, &mut s);
-            s.finish()
-        })
+        sums6(|c, s| self.motion_to_child_into(m, &pw, c, s))
     }
 
     /// `R f_lin`, the linear half of [`Self::force_to_parent`] (input of
@@ -154,11 +150,7 @@ impl<T: Real> Pose<T> {
     #[inline]
     pub fn force_to_parent(&self, f: &Vector6<T>) -> Vector6<T> {
         let fl = self.rot_lin(f);
-        Vector6::from_fn(|c, _| {
-            let mut s = Sum::new();
-            self.force_to_parent_into(f, &fl, c, &mut s);
-            s.finish()
-        })
+        sums6(|c, s| self.force_to_parent_into(f, &fl, c, s))
     }
 
     /// `s − (force_to_child(f))_c`, with `pf = p × f_lin` ([`Self::p_cross`] at 3).
@@ -181,11 +173,7 @@ impl<T: Real> Pose<T> {
     #[inline]
     pub fn force_to_child(&self, f: &Vector6<T>) -> Vector6<T> {
         let pf = self.p_cross(f, 3);
-        Vector6::from_fn(|c, _| {
-            let mut s = Sum::new();
-            self.force_to_child_sub(f, &pf, c, &mut s);
-            -s.finish()
-        })
+        sums6(|c, s| self.force_to_child_sub(f, &pf, c, s)).map(|x| -x)
     }
 
     /// 6×6 force transform B → A, `[[R, [p]×R], [0, R]]` (its transpose maps motion A → B).
@@ -415,6 +403,16 @@ pub fn skew<T: Real>(a: &Vector3<T>) -> Matrix3<T> {
     Matrix3::new(z, -a[2], a[1], a[2], z, -a[0], -a[1], a[0], z)
 }
 
+/// The spatial vector whose entry `c` is the [`Sum`] that `entry(c, ·)` builds.
+#[inline(always)]
+fn sums6<T: Real>(entry: impl Fn(usize, &mut Sum<T>)) -> Vector6<T> {
+    Vector6::from_fn(|c, _| {
+        let mut s = Sum::new();
+        entry(c, &mut s);
+        s.finish()
+    })
+}
+
 /// `p × x` with `x` the three entries of `m` from `k` on.
 #[inline]
 fn cross_p6<T: Real>(p: &Vector3<T>, m: &Vector6<T>, k: usize) -> [T; 3] {
@@ -464,21 +462,13 @@ pub fn cross_force_into<T: Real>(m: &Vector6<T>, f: &Vector6<T>, c: usize, s: &m
 /// Motion cross product `m × n` (spatial acceleration of a moving motion vector).
 #[inline]
 pub fn cross_motion<T: Real>(m: &Vector6<T>, n: &Vector6<T>) -> Vector6<T> {
-    Vector6::from_fn(|c, _| {
-        let mut s = Sum::new();
-        cross_motion_into(m, n, c, &mut s);
-        s.finish()
-    })
+    sums6(|c, s| cross_motion_into(m, n, c, s))
 }
 
 /// Force cross product `m ×* f`.
 #[inline]
 pub fn cross_force<T: Real>(m: &Vector6<T>, f: &Vector6<T>) -> Vector6<T> {
-    Vector6::from_fn(|c, _| {
-        let mut s = Sum::new();
-        cross_force_into(m, f, c, &mut s);
-        s.finish()
-    })
+    sums6(|c, s| cross_force_into(m, f, c, s))
 }
 
 /// Spatial inertia about the body origin (seed eq 2.7) from mass, COM and inertia about the COM.
@@ -522,11 +512,7 @@ impl<T: Real> SpatialInertia<T> {
     /// Momentum-like product `I·m` of a motion vector: `[i ω + h × v; m v − h × ω]`.
     #[inline]
     pub fn mul(&self, mv: &Vector6<T>) -> Vector6<T> {
-        Vector6::from_fn(|c, _| {
-            let mut s = Sum::new();
-            self.mul_into(mv, c, &mut s);
-            s.finish()
-        })
+        sums6(|c, s| self.mul_into(mv, c, s))
     }
 
     /// `s + (I m)_c` for this inertia (generic entries).
@@ -591,11 +577,7 @@ impl SpatialInertia<f64> {
     /// `I m` for a motion vector of any scalar.
     #[inline]
     pub fn mul_of<T: Real>(&self, mv: &Vector6<T>) -> Vector6<T> {
-        Vector6::from_fn(|c, _| {
-            let mut s = Sum::new();
-            self.mul_into_of(mv, c, &mut s);
-            s.finish()
-        })
+        sums6(|c, s| self.mul_into_of(mv, c, s))
     }
 }
 
