@@ -98,7 +98,7 @@ impl<T: Real> Pose<T> {
         cross_p6(&self.p, m, k)
     }
 
-    /// `s ± (motion_to_child(m))_c`, with `pw = p × m_ang` ([`Self::p_cross`] at 0).
+    /// `s + (motion_to_child(m))_c`, with `pw = p × m_ang` ([`Self::p_cross`] at 0).
     #[inline(always)]
     pub fn motion_to_child_into(&self, m: &Vector6<T>, pw: &[T; 3], c: usize, s: &mut Sum<T>) {
         let r = &self.r;
