@@ -5,7 +5,7 @@
 //! `p` has ground position `Rᵢp + oᵢ` and velocity `Rᵢ(v_o + ω × p)`.
 
 use super::data::SkeletonData;
-use super::spatial::{add6, ang, axpy6, compose_into, crossf, lin, mat3_vec, sandwich_into};
+use super::spatial::{ang, compose_into, crossf, lin, mat3_vec, sandwich_into};
 use super::Skeleton;
 use crate::model::PointKinematics;
 use crate::scalar::{Real, Sum};
@@ -66,14 +66,8 @@ impl Skeleton {
     /// from a pass at the same `q`. Joint biases keep the values of that pass.
     pub fn velocities_of<T: Real>(&self, d: &mut SkeletonData<T>, v: &[T], bodies: &[usize]) {
         for &i in bodies {
-            let n = &self.nodes[i];
-            let (vs, nv) = (n.v_start, n.joint.nv());
-            let mut v_j = Vector6::zeros();
-            for (sk, vk) in d.s[vs..vs + nv].iter().zip(&v[vs..vs + nv]) {
-                axpy6(&mut v_j, sk, vk);
-            }
-            d.v[i] = add6(&d.x_parent[i].motion_to_child(&d.v[n.parent]), &v_j);
-            d.v_j[i] = v_j;
+            self.joint_twist(d, i, v);
+            self.body_twist(d, i);
         }
     }
 
@@ -101,16 +95,9 @@ impl Skeleton {
         for sk in s.iter_mut() {
             *sk = co.motion_to_parent_of(sk);
         }
-        let v_j = &mut d.v_j[i];
-        for (c, e) in v_j.iter_mut().enumerate() {
-            let mut acc = Sum::new();
-            for (sk, vk) in s.iter().zip(vj) {
-                acc.mul(&sk[c], vk);
-            }
-            *e = acc.finish();
-        }
         d.c_j[i] = co.motion_to_parent_of(&c);
         sandwich_into(&mut d.x_parent[i], &d.po[i], &xj, &d.co_inv[i]);
+        self.joint_twist(d, i, v);
     }
 
     /// Pose in ground and (optionally) twist of body `i` from its parent's.
@@ -120,15 +107,35 @@ impl Skeleton {
         let (done, rest) = d.x_world.split_at_mut(i);
         compose_into(&mut rest[0], &done[p], &d.x_parent[i]);
         if with_v {
-            let (done, rest) = d.v.split_at_mut(i);
-            let (vp, x, vj) = (&done[p], &d.x_parent[i], &d.v_j[i]);
-            let pw = x.p_cross(vp, 0);
-            for (c, e) in rest[0].iter_mut().enumerate() {
-                let mut s = Sum::new();
-                x.motion_to_child_into(vp, &pw, c, &mut s);
-                s.add(&vj[c]);
-                *e = s.finish();
+            self.body_twist(d, i);
+        }
+    }
+
+    /// Joint twist `v_J = Σₖ Sₖ vₖ` of body `i` (motion subspace already in `d`).
+    fn joint_twist<T: Real>(&self, d: &mut SkeletonData<T>, i: usize, v: &[T]) {
+        let n = &self.nodes[i];
+        let range = n.v_start..n.v_start + n.joint.nv();
+        let (s, vj) = (&d.s[range.clone()], &v[range]);
+        for (c, e) in d.v_j[i].iter_mut().enumerate() {
+            let mut acc = Sum::new();
+            for (sk, vk) in s.iter().zip(vj) {
+                acc.mul(&sk[c], vk);
             }
+            *e = acc.finish();
+        }
+    }
+
+    /// Body twist `vᵢ = X_λi⁻¹ v_λ + v_J` from the parent's (each entry one sum).
+    fn body_twist<T: Real>(&self, d: &mut SkeletonData<T>, i: usize) {
+        let p = self.nodes[i].parent;
+        let (done, rest) = d.v.split_at_mut(i);
+        let (vp, x, vj) = (&done[p], &d.x_parent[i], &d.v_j[i]);
+        let pw = x.p_cross(vp, 0);
+        for (c, e) in rest[0].iter_mut().enumerate() {
+            let mut s = Sum::new();
+            x.motion_to_child_into(vp, &pw, c, &mut s);
+            s.add(&vj[c]);
+            *e = s.finish();
         }
     }
 

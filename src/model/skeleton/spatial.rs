@@ -345,29 +345,6 @@ pub fn scale3<T: Real>(v: &Vector3<T>, t: T) -> Vector3<T> {
     Vector3::from_fn(|i, _| v[i].mul_r(&t))
 }
 
-/// `acc += s · t`, entry by entry on borrowed operands.
-#[inline]
-pub fn axpy6<T: Real>(acc: &mut Vector6<T>, s: &Vector6<T>, t: &T) {
-    for i in 0..6 {
-        let mut u = Sum::new();
-        u.add(&acc[i]);
-        u.mul(&s[i], t);
-        acc[i] = u.finish();
-    }
-}
-
-/// `a + b` on borrowed entries.
-#[inline]
-pub fn add6<T: Real>(a: &Vector6<T>, b: &Vector6<T>) -> Vector6<T> {
-    Vector6::from_fn(|i, _| a[i].add_r(&b[i]))
-}
-
-/// `a − b` on borrowed entries.
-#[inline]
-pub fn sub6<T: Real>(a: &Vector6<T>, b: &Vector6<T>) -> Vector6<T> {
-    Vector6::from_fn(|i, _| a[i].sub_r(&b[i]))
-}
-
 /// `aᵀ b` on borrowed entries.
 #[inline]
 pub fn dot6<T: Real>(a: &Vector6<T>, b: &Vector6<T>) -> T {
