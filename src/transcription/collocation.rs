@@ -123,9 +123,11 @@ pub(super) struct Workspace {
     pub main: ThreadWorkspace,
     /// Buffers of the extra evaluation threads.
     pub extra: Vec<ThreadWorkspace>,
-    /// Points per thread of the last Hessian's point pass when its threads stored the divided
-    /// output integrands ([`ThreadWorkspace::div`]); 0 when they did not.
-    pub div_per: usize,
+    /// Per point and per output integral divided by a displacement: the integrand `g` and its
+    /// gradient over `ζ` (from `y` and `yjac`), as the last Hessian's point pass stored them.
+    pub div: Vec<f64>,
+    /// Whether [`Self::div`] holds the last Hessian's values.
+    pub div_stored: bool,
 }
 
 /// Buffers of one evaluation thread.
@@ -141,9 +143,6 @@ pub(super) struct ThreadWorkspace {
     pub y: [f64; super::point::MAX_OUTPUTS],
     /// Their Jacobian over the point's inputs (row-major).
     pub yjac: Vec<f64>,
-    /// Per point of this thread's range and per output integral divided by a displacement:
-    /// the integrand `g` and its gradient over `ζ` (from `y` and `yjac`).
-    pub div: Vec<f64>,
     /// Integrand values and their Jacobian over `ζ` (gradient pass).
     pub gv: Vec<f64>,
     pub gj: Vec<f64>,
@@ -160,7 +159,6 @@ impl Default for ThreadWorkspace {
             wb: Vec::new(),
             y: [0.0; super::point::MAX_OUTPUTS],
             yjac: Vec::new(),
-            div: Vec::new(),
             gv: Vec::new(),
             gj: Vec::new(),
         }

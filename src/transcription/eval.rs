@@ -210,8 +210,9 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         }
     }
 
-    /// Per-point constraint values and (optionally) Jacobians into the workspace, split over
-    /// [`super::CollocationSettings::threads`] threads (each point writes only its own slices).
+    /// Per-point constraint values and (optionally) Jacobians into the workspace, over
+    /// [`super::CollocationSettings::threads`] threads ([`share`]; each point writes only its
+    /// own slices).
     pub(super) fn eval_points(
         &self,
         x: &[f64],
@@ -219,43 +220,38 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         ws: &mut Workspace,
     ) -> EvalResult {
         let (m, nzeta, n) = (self.dims.m_con, self.layout.nzeta(), self.layout.n_points);
-        let threads = self.settings.threads.clamp(1, n.max(1));
-        if threads == 1 {
-            let jv = with_jacobian.then_some(&mut ws.jv[..]);
-            let bufs = (&mut ws.ad, &mut ws.zeta[..], &mut ws.lin[..]);
-            return self.eval_range(x, 0, &mut ws.fv, jv, bufs);
+        let per = self.workers(ws);
+        let nl = ws.lin.len();
+        for t in std::iter::once(&mut ws.main).chain(ws.extra.iter_mut()) {
+            t.lin.resize(nl, 0.0);
         }
-        let per = n.div_ceil(threads);
-        ws.extra.resize_with(threads - 1, Default::default);
-        let fv = ws.fv.chunks_mut(per * m);
-        let mut jv = ws.jv.chunks_mut(per * m * nzeta);
-        let mut extra = ws.extra.iter_mut();
-        std::thread::scope(|sc| {
-            let mut handles = Vec::with_capacity(threads);
-            let mut first = None;
-            for (k, f) in fv.enumerate() {
-                let j = jv.next().filter(|_| with_jacobian);
-                if k == 0 {
-                    first = Some((f, j));
-                    continue;
-                }
-                let t = extra.next().expect("one workspace per extra thread");
-                t.zeta.resize(ws.zeta.len(), 0.0);
-                t.lin.resize(ws.lin.len(), 0.0);
-                handles.push(sc.spawn(move || {
-                    let bufs = (&mut t.ad, &mut t.zeta[..], &mut t.lin[..]);
-                    self.eval_range(x, k * per, f, j, bufs)
-                }));
-            }
-            let (f, j) = first.expect("at least one chunk");
-            let bufs = (&mut ws.ad, &mut ws.zeta[..], &mut ws.lin[..]);
-            let mut r = self.eval_range(x, 0, f, j, bufs);
-            for h in handles {
-                let rk = h.join().unwrap_or_else(|p| std::panic::resume_unwind(p));
-                r = r.and(rk);
-            }
-            r
+        let mut jv = ws.jv[..n * m * nzeta].chunks_mut((per * m * nzeta).max(1));
+        let items = ws.fv[..n * m]
+            .chunks_mut((per * m).max(1))
+            .enumerate()
+            .map(move |(k, f)| (k * per, f, jv.next().filter(|_| with_jacobian)));
+        share(items, (&mut ws.main, &mut ws.extra), |t, (j0, f, j)| {
+            let bufs = (&mut t.ad, &mut t.zeta[..], &mut t.lin[..]);
+            self.eval_range(x, j0, f, j, bufs)
         })
+    }
+
+    /// Sizes the workers' buffers (one per thread: `ws.main`, then `ws.extra`) and returns
+    /// the points per work item of a pass over the points: small items, so that a worker
+    /// slowed by something else on the machine leaves its share to the others.
+    fn workers(&self, ws: &mut Workspace) -> usize {
+        let n = self.layout.n_points;
+        let threads = self.settings.threads.clamp(1, n.max(1));
+        ws.extra.resize_with(threads - 1, Default::default);
+        let size = (ws.zeta.len(), ws.hess.len(), ws.wa.len());
+        for t in std::iter::once(&mut ws.main).chain(ws.extra.iter_mut()) {
+            t.fit(size);
+        }
+        if threads == 1 {
+            n.max(1)
+        } else {
+            n.div_ceil(8 * threads).max(1)
+        }
     }
 
     /// Points `j0 .. j0 + fv.len() / m` into `fv` (and `jv`).
@@ -469,28 +465,25 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         n
     }
 
-    /// Hessian entries of points `j0 ..` into `v` (`hess_per_point` entries each).
+    /// Hessian entries of points `j0 ..` into `v` (`hess_per_point` entries each) and, when
+    /// `div` is not empty, their divided output integrands into it.
     fn hessian_range(
         &self,
         x: &[f64],
         j0: usize,
         sl: (f64, &[f64]),
         ms: (&[f64], &[f64]),
-        v: &mut [f64],
+        (v, div): (&mut [f64], &mut [f64]),
         t: &mut ThreadWorkspace,
     ) {
         let (t0, tf) = self.times_of(x);
         let nzeta = self.layout.nzeta();
         let per = self.hess_per_point.max(1);
         let stride = self.divided_output_stride();
-        let store = stride > 0 && self.outputs_from_structured_hessian();
-        if store {
-            t.div.resize(stride * v.len() / per, 0.0);
-        }
         for (k, vp) in v.chunks_mut(per).enumerate() {
             let n = self.point_hessian(x, j0 + k, sl, tf - t0, ms, t);
-            if store {
-                self.store_divided_outputs(t, k, n);
+            if !div.is_empty() {
+                self.store_divided_outputs(t, &mut div[k * stride..(k + 1) * stride], n);
             }
             let mut e = 0;
             for &(a, b) in &self.pattern.hess {
@@ -509,32 +502,26 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
     /// Every point's Hessian block into `v[..n_points · hess_per_point]`, over threads.
     fn point_hessians(&self, x: &[f64], sl: (f64, &[f64]), v: &mut [f64], ws: &mut Workspace) {
         let n = self.layout.n_points;
-        let threads = self.settings.threads.clamp(1, n.max(1));
+        let per = self.workers(ws);
         let per_pt = self.hess_per_point;
-        ws.extra.resize_with(threads.max(2) - 1, Default::default);
-        let size = (ws.zeta.len(), ws.hess.len(), ws.wa.len());
-        for t in ws.extra.iter_mut() {
-            t.fit(size);
-        }
-        let ms = (&ws.mu[..], &ws.scale[..]);
-        let main = &mut ws.main;
-        main.fit(size);
-        let stored = per_pt > 0 && self.outputs_from_structured_hessian();
-        if threads == 1 || per_pt == 0 {
-            ws.div_per = if stored { n } else { 0 };
-            self.hessian_range(x, 0, sl, ms, &mut v[..n * per_pt], main);
+        let stride = self.divided_output_stride();
+        ws.div_stored = per_pt > 0 && stride > 0 && self.outputs_from_structured_hessian();
+        let sd = if ws.div_stored { stride } else { 0 };
+        ws.div.resize(n * sd, 0.0);
+        if per_pt == 0 {
             return;
         }
-        let per = n.div_ceil(threads);
-        ws.div_per = if stored { per } else { 0 };
-        let mut chunks = v[..n * per_pt].chunks_mut(per * per_pt);
-        let first = chunks.next().expect("one chunk");
-        std::thread::scope(|sc| {
-            for (k, (c, t)) in chunks.zip(ws.extra.iter_mut()).enumerate() {
-                sc.spawn(move || self.hessian_range(x, (k + 1) * per, sl, ms, c, t));
-            }
-            self.hessian_range(x, 0, sl, ms, first, main);
+        let mut div = ws.div.chunks_mut((per * sd).max(1));
+        let items = v[..n * per_pt]
+            .chunks_mut(per * per_pt)
+            .enumerate()
+            .map(move |(k, c)| (k * per, c, div.next().unwrap_or_default()));
+        let ms = (&ws.mu[..], &ws.scale[..]);
+        let none = share(items, (&mut ws.main, &mut ws.extra), |t, (j0, c, d)| {
+            self.hessian_range(x, j0, sl, ms, (c, d), t);
+            Ok::<(), std::convert::Infallible>(())
         });
+        none.unwrap_or_else(|e| match e {});
     }
 
     pub(super) fn gradient_ws(
@@ -548,26 +535,14 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         let (n, nzeta) = (self.layout.n_points, self.layout.nzeta());
         let stride = nzeta + 1;
         ws.gpt.resize(n * stride, 0.0);
-        let threads = self.settings.threads.clamp(1, n.max(1));
-        let per = n.div_ceil(threads);
-        ws.extra.resize_with(threads.max(2) - 1, Default::default);
-        let size = (ws.zeta.len(), ws.hess.len(), ws.wa.len());
+        let per = self.workers(ws);
         let scale = &ws.scale[..];
-        let mut chunks = ws.gpt.chunks_mut(per * stride);
-        let first = chunks.next().expect("one chunk");
-        let main = &mut ws.main;
-        main.fit(size);
-        if threads == 1 {
-            self.goal_gradients(x, 0, scale, first, main);
-        } else {
-            std::thread::scope(|sc| {
-                for (k, (c, t)) in chunks.zip(ws.extra.iter_mut()).enumerate() {
-                    t.fit(size);
-                    sc.spawn(move || self.goal_gradients(x, (k + 1) * per, scale, c, t));
-                }
-                self.goal_gradients(x, 0, scale, first, main);
-            });
-        }
+        let items = ws.gpt.chunks_mut(per * stride).enumerate();
+        let none = share(items, (&mut ws.main, &mut ws.extra), |t, (k, c)| {
+            self.goal_gradients(x, k * per, scale, c, t);
+            Ok::<(), std::convert::Infallible>(())
+        });
+        none.unwrap_or_else(|e| match e {});
         let mut dt = 0.0;
         for (j, g) in ws.gpt.chunks(stride).enumerate() {
             for (a, &v) in g[..nzeta].iter().enumerate() {
@@ -664,5 +639,48 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         self.ratio_hessian(x, sigma, v, &mut e, ws);
         debug_assert_eq!(e, v.len());
         Ok(())
+    }
+}
+
+/// Runs `work` on every item, each taken by whichever worker is free: the first worker on the
+/// calling thread, the others on scoped threads. Dynamic sharing keeps the cores busy when one
+/// of them is slowed (another process, a virtual machine's neighbour) or when the items
+/// differ in cost. Returns the error of the earliest failed item. With one worker it runs in
+/// place and allocates nothing.
+fn share<I: Send, W: Send, E: Send>(
+    items: impl Iterator<Item = I> + Send,
+    (first, rest): (&mut W, &mut [W]),
+    work: impl Fn(&mut W, I) -> Result<(), E> + Sync,
+) -> Result<(), E> {
+    use std::sync::{Mutex, PoisonError};
+    if rest.is_empty() {
+        let mut r = Ok(());
+        for item in items {
+            r = r.and(work(first, item));
+        }
+        return r;
+    }
+    let queue = Mutex::new(items.enumerate());
+    let failed: Mutex<Option<(usize, E)>> = Mutex::new(None);
+    let run = |w: &mut W| loop {
+        let next = queue.lock().unwrap_or_else(PoisonError::into_inner).next();
+        let Some((k, item)) = next else { break };
+        if let Err(e) = work(w, item) {
+            let mut f = failed.lock().unwrap_or_else(PoisonError::into_inner);
+            if f.as_ref().is_none_or(|(j, _)| k < *j) {
+                *f = Some((k, e));
+            }
+        }
+    };
+    std::thread::scope(|sc| {
+        for w in rest.iter_mut() {
+            let run = &run;
+            sc.spawn(move || run(w));
+        }
+        run(first);
+    });
+    match failed.into_inner().unwrap_or_else(PoisonError::into_inner) {
+        Some((_, e)) => Err(e),
+        None => Ok(()),
     }
 }

@@ -113,20 +113,19 @@ pub fn structure(l: &Layout, phase: &CheckedPhase, s: &mut Sparsity) {
 }
 
 impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
-    /// Entries per point of [`ThreadWorkspace::div`]: `(g, ∇g)` per divided output integral.
+    /// Entries per point of [`Workspace::div`]: `(g, ∇g)` per divided output integral.
     pub(super) fn divided_output_stride(&self) -> usize {
         let n = divided(&self.phase).filter(|d| d.effort.is_none()).count();
         n * (1 + self.layout.nzeta())
     }
 
-    /// After the structured point Hessian of the thread's `k`-th point (leading size `n`):
-    /// each divided output integral's `g = Σ c_i y_i` and `∇g = Σ c_i ∇y_i` into `t.div`, so
-    /// that [`Self::ratio_hessian`] needs no pass of its own over the points.
-    pub(super) fn store_divided_outputs(&self, t: &mut ThreadWorkspace, k: usize, n: usize) {
+    /// After the structured point Hessian of a point (leading size `n`, outputs in `t`):
+    /// each divided output integral's `g = Σ c_i y_i` and `∇g = Σ c_i ∇y_i` into `out` (the
+    /// point's [`Self::divided_output_stride`] entries of [`Workspace::div`]), so that
+    /// [`Self::ratio_hessian`] needs no pass of its own over the points.
+    pub(super) fn store_divided_outputs(&self, t: &ThreadWorkspace, out: &mut [f64], n: usize) {
         let nzeta = self.layout.nzeta();
-        let stride = self.divided_output_stride();
         let o0 = self.phase.effort.len() + self.phase.tracking.len();
-        let out = &mut t.div[k * stride..(k + 1) * stride];
         let ds = divided(&self.phase).filter(|d| d.effort.is_none());
         for (d, o) in ds.zip(out.chunks_mut(1 + nzeta)) {
             o.fill(0.0);
@@ -140,17 +139,11 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
     }
 
     /// `(g_j, ∇g_j)` of the `m`-th divided output integral at point `j`, as stored by the last
-    /// Hessian's point pass (only when `ws.div_per > 0`).
+    /// Hessian's point pass (only when `ws.div_stored`).
     fn stored_output<'w>(&self, ws: &'w Workspace, m: usize, j: usize) -> &'w [f64] {
-        let per = ws.div_per;
-        let t = if j < per {
-            &ws.main
-        } else {
-            &ws.extra[j / per - 1]
-        };
         let (stride, w) = (self.divided_output_stride(), 1 + self.layout.nzeta());
-        let base = (j % per) * stride + m * w;
-        &t.div[base..base + w]
+        let base = j * stride + m * w;
+        &ws.div[base..base + w]
     }
 
     /// Multiplier of each integrand slot: `1/D` for divided goals, else 1.
@@ -225,7 +218,7 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         let mut m = 0;
         for d in divided(&self.phase) {
             let disp = self.displacement(x, d.state);
-            let stored = d.effort.is_none() && ws.div_per > 0;
+            let stored = d.effort.is_none() && ws.div_stored;
             let (i, qs) = if stored {
                 let qs: f64 = (0..l.n_points)
                     .map(|j| {
