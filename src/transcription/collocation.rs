@@ -286,7 +286,12 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             .pattern
             .jacobian_groups(nx, nr, me.layout.nzeta(), &me.lin_cols);
         me.ws.lin = vec![0.0; nr * me.lin_cols.len()];
-        me.goal_groups = SeedGroup::pack(&me.pattern.goals, false);
+        let (read, light): (Vec<usize>, Vec<usize>) = me
+            .pattern
+            .goals
+            .iter()
+            .partition(|&&a| me.pattern.outputs[a]);
+        me.goal_groups = [SeedGroup::pack(&read, false), SeedGroup::pack(&light, true)].concat();
         (me.jac, me.jac_src) = assemble::jacobian(&me.layout, &me.stencil, &me.phase, &me.pattern);
         let mayer = me.terms.has_mayer();
         (me.hess, me.hess_per_point, me.hess_squares) =

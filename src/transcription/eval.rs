@@ -19,8 +19,11 @@
 //! inputs whose residual columns the dynamics gives directly (for muscle-driven dynamics:
 //! the accelerations, the actuator controls and rigid-tendon activations;
 //! [`crate::ocp::PhaseDynamics::residual_direct_jacobian`]). The goal gradient seeds only
-//! the inputs some goal integrand reads ([`super::pattern::PointPattern::goals`]) and runs
-//! over threads like the other point passes.
+//! the inputs some goal integrand reads ([`super::pattern::PointPattern::goals`]); its
+//! passes over the inputs no model output reads (the excitations of an effort goal beside a
+//! contact-force tracking goal) take the outputs as constants
+//! ([`super::pattern::PointPattern::outputs`]), and it runs over threads like the other
+//! point passes.
 //!
 //! Hessian passes go over the block pairs of the point pattern ([`super::pattern`]). When the
 //! dynamics supplies its residual's Hessian
@@ -576,9 +579,20 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             let j = j0 + k;
             self.gather(x, j, &mut t.zeta);
             let f = self.point_fn(j, Outputs::Goals);
-            let (gv, gj) = (&mut t.gv[..ng], &mut t.gj[..ng * nzeta]);
             let z = &t.zeta[..nzeta];
-            t.ad.jacobian_seeded(&f, &f, z, &self.goal_groups, 0..0, gv, gj);
+            // Passes over inputs no output reads take the outputs as constants.
+            let ny = self.dynamics.n_outputs();
+            if self.phase.uses_outputs() {
+                let (x, up) = z.split_at(self.dims.nx);
+                let (u, p) = up.split_at(self.dims.nu);
+                self.dynamics.outputs(x, u, p, &mut t.y[..ny]);
+            }
+            let light = PointFn {
+                fixed_outputs: Some(&t.y[..ny]),
+                ..self.point_fn(j, Outputs::Goals)
+            };
+            let (gv, gj) = (&mut t.gv[..ng], &mut t.gj[..ng * nzeta]);
+            t.ad.jacobian_seeded(&f, &light, z, &self.goal_groups, 0..0, gv, gj);
             let q = self.stencil.points[j].quad;
             let w = |k: usize| {
                 if self.per_duration[k] {

@@ -9,10 +9,11 @@
 //! vanishes on whole regions (hard switches, underflowing exponentials) should use
 //! [`SparsityDetection::Dense`].
 
-use super::point::{Outputs, PointFn};
+use super::point::{Outputs, PointDims, PointFn};
 use super::Collocation;
-use crate::ad::SeedGroup;
+use crate::ad::{SeedGroup, VectorFunction};
 use crate::ocp::{PhaseDynamics, PhaseTerms};
+use crate::scalar::Real;
 
 /// How the per-point pattern is determined.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -32,6 +33,10 @@ pub struct PointPattern {
     /// The inputs some goal integrand reads: the objective gradient's seeds (probed, plus
     /// the inputs of the output curvature the dynamics declares).
     pub goals: Vec<usize>,
+    /// Per input of `ζ`: some model output reads it (probed, plus the inputs of the output
+    /// curvature the dynamics declares). The objective gradient's passes over the other goal
+    /// inputs take the outputs as constants.
+    pub outputs: Vec<bool>,
     /// Lower-triangle Hessian entries `(a, b)`, `a ≥ b`, over `ζ`.
     pub hess: Vec<(usize, usize)>,
     /// Inputs `b` coupled to the duration in the Hessian (free time only).
@@ -122,6 +127,7 @@ impl PointPattern {
         Self {
             jac,
             goals,
+            outputs: vec![true; nzeta],
             hess,
             time,
             blocks,
@@ -258,10 +264,10 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         let nt = nzeta + usize::from(free);
         let (mut jmask, mut hmask) = (vec![false; d.m_con * nzeta], vec![false; nt * nt]);
         let (mut rmask, mut omask) = (vec![false; nt * nt], vec![false; nt * nt]);
-        let mut gmask = vec![false; nzeta];
+        let (mut gmask, mut ymask) = (vec![false; nzeta], vec![false; nzeta]);
         let tracks_outputs = self.phase.uses_outputs();
         let ny = self.dynamics.n_outputs();
-        let mut y = vec![0.0; ny];
+        let (mut y, mut yj) = (vec![0.0; ny], vec![0.0; ny * nzeta]);
         let nr = self.phase.residual_names.len();
         let mut ws = std::mem::take(&mut self.ws);
         let mut rng = Lcg(0x5eed);
@@ -284,6 +290,13 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             ws.ad.jacobian(&g, &ws.zeta[..nzeta], gv, gj);
             for (k, v) in gj.iter().enumerate() {
                 gmask[k % nzeta] |= *v != 0.0;
+            }
+            if tracks_outputs {
+                let outputs = OutputsFn(&self.dynamics, d);
+                ws.ad.jacobian(&outputs, &ws.zeta[..nzeta], &mut y, &mut yj);
+                for (k, v) in yj.iter().enumerate() {
+                    ymask[k % nzeta] |= *v != 0.0;
+                }
             }
             // OR into `mask` the Hessian nonzeros of Σ w_k f_k, random weights on the
             // outputs `sel` picks (also affine in the duration when `affine`), zero elsewhere.
@@ -341,6 +354,7 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
                     // varies elsewhere, so its input is in a declared pair.
                     for c in [a, b].into_iter().filter(|&c| c < nzeta) {
                         gmask[c] = true;
+                        ymask[c] = true;
                     }
                     hmask[a * nt + b] = true;
                     if free && timed(k) {
@@ -361,7 +375,10 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         };
         let masks = [&rmask, &omask].map(|m| Some((&m[..], nt)));
         let goals = (0..nzeta).filter(|&a| gmask[a]).collect();
-        PointPattern::with_blocks(jmask, goals, hess, time, nzeta, masks)
+        PointPattern {
+            outputs: ymask,
+            ..PointPattern::with_blocks(jmask, goals, hess, time, nzeta, masks)
+        }
     }
 
     /// A probe value for column `col` (local input `a`): inside finite interior bounds, or
@@ -382,6 +399,23 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             let g = self.guess[col];
             g + (2.0 * r - 1.0) * (1.0 + g.abs())
         }
+    }
+}
+
+/// A point's model outputs `y(ζ)`, for the inputs they read.
+struct OutputsFn<'a, D>(&'a D, PointDims);
+
+impl<D: PhaseDynamics> VectorFunction for OutputsFn<'_, D> {
+    fn n_in(&self) -> usize {
+        self.1.nx + self.1.nu + self.1.np
+    }
+    fn n_out(&self) -> usize {
+        self.0.n_outputs()
+    }
+    fn eval<T: Real>(&self, z: &[T], out: &mut [T]) {
+        let (x, up) = z.split_at(self.1.nx);
+        let (u, p) = up.split_at(self.1.nu);
+        self.0.outputs(x, u, p, out);
     }
 }
 
