@@ -92,7 +92,7 @@ impl<T: Real> Pose<T> {
     }
 
     /// `p × x` with `x` the three entries of `m` from `k` on: the cross term that
-    /// [`Self::motion_to_child_into`] (`k = 0`) and [`Self::force_to_child_into`] (`k = 3`) take.
+    /// [`Self::motion_to_child_into`] (`k = 0`) and [`Self::force_to_child_sub`] (`k = 3`) take.
     #[inline]
     pub fn p_cross(&self, m: &Vector6<T>, k: usize) -> [T; 3] {
         cross_p6(&self.p, m, k)
