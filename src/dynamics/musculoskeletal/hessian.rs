@@ -37,7 +37,9 @@
 //! its body's chain only. Output-tracking goals weight them with `c = ∂φ/∂y`, so the
 //! skeleton passes evaluate `S + Σ_i c_i y_i`, which adds `Σ_i c_i ∇²y_i` for the price of a
 //! few products per sphere; the transcription adds the Gauss–Newton part `Jᵀ(∇²_y φ)J` from
-//! the outputs' Jacobian, which one first-order pass over `(q, v)` gives.
+//! the outputs' Jacobian. That Jacobian comes from the same passes: the passes with `e1 = e2`
+//! evaluate every body whose chain holds coordinates of their block, so every sphere whose
+//! force depends on the block, and the ε₁ parts of its force are the block's columns.
 //!
 //! Every term is exact. `tests/gait2d.rs` compares the sum, entry by entry, with hyper-dual
 //! passes over the whole point (rigid and compliant tendons), and checks the NLP's derivatives
@@ -279,8 +281,10 @@ pub(super) struct HessWork {
     loc: Vec<f64>,
     /// Per contact sphere, the output weights of its group's force.
     sw: Vec<[f64; 3]>,
-    /// Output values and Jacobian over `(q, v)`.
-    yv: Vec<f64>,
+    /// A skeleton pass's outputs: the weighted sum, then each sphere's force when the
+    /// outputs' Jacobian is wanted.
+    sout: Vec<HD>,
+    /// The outputs' Jacobian over `(q, v)`.
     yj: Vec<f64>,
 }
 
@@ -312,15 +316,16 @@ impl HessWork {
             jac: vec![0.0; 6 * nl],
             loc: vec![0.0; nl * nl],
             sw: vec![[0.0; 3]; m.contacts.len()],
-            yv: vec![0.0; md.n_outputs()],
+            sout: vec![HD::from_re(0.0); 1 + 3 * m.contacts.len()],
             yj: vec![0.0; md.n_outputs() * 2 * nq],
         }
     }
 }
 
 /// The skeleton part `S(q, v, w)` plus the weighted contact outputs `Σ c_i y_i(q, v)` as a
-/// one-output function of `z = (q, v)` at fixed `w`, over `bodies` only (see
-/// [`skeleton_passes`]).
+/// function of `z = (q, v)` at fixed `w`, over `bodies` only (see [`skeleton_passes`]). With
+/// more than one output slot, slots `1 + 3k ..` receive sphere `k`'s force (zero for the
+/// spheres on bodies outside the pass).
 struct SkeletonPart<'a> {
     md: &'a MuscleDriven,
     lambda: &'a [f64],
@@ -339,6 +344,7 @@ impl VectorFunction for SkeletonPart<'_> {
     }
     fn eval<T: Real>(&self, z: &[T], out: &mut [T]) {
         let m = &*self.md.model;
+        out.iter_mut().for_each(|o| *o = T::zero());
         let nv = m.nv();
         let (q, v) = z.split_at(nv);
         scratch::with(
@@ -360,6 +366,9 @@ impl VectorFunction for SkeletonPart<'_> {
                         continue;
                     }
                     let cf = s.calc(&m.skeleton, &d.skeleton);
+                    if let Some(o) = out.get_mut(1 + 3 * k..4 + 3 * k) {
+                        o.copy_from_slice(&cf.force.as_slice()[..3]);
+                    }
                     if let Some(c) = self.spheres.get(k) {
                         for (&ci, &fi) in c.iter().zip(cf.force.iter()) {
                             if ci != 0.0 {
@@ -412,21 +421,6 @@ impl VectorFunction for MassTimes<'_> {
                 out.copy_from_slice(sk.mass_times(&mut wk.data.skeleton, q, &wk.va[..]));
             },
         )
-    }
-}
-
-/// The contact outputs `y(q, v)` (for their Jacobian).
-struct OutputsPart<'a>(&'a MuscleDriven);
-
-impl VectorFunction for OutputsPart<'_> {
-    fn n_in(&self) -> usize {
-        2 * self.0.model.nv()
-    }
-    fn n_out(&self) -> usize {
-        3 * self.0.groups.len()
-    }
-    fn eval<T: Real>(&self, z: &[T], out: &mut [T]) {
-        self.0.contact_outputs(z, out);
     }
 }
 
@@ -553,16 +547,7 @@ impl MuscleDriven {
                     }
                 }
             }
-            let (yv, yj) = (&mut hw.yv[..nc], &mut hw.yj[..nc * 2 * nq]);
-            hw.ad.jacobian(&OutputsPart(self), &x[..2 * nq], yv, yj);
-            let ny = self.n_outputs();
-            output_jacobian[..ny * ld].iter_mut().for_each(|v| *v = 0.0);
-            for (row, src) in output_jacobian[..nc * ld]
-                .chunks_mut(ld)
-                .zip(yj.chunks(2 * nq))
-            {
-                row[..2 * nq].copy_from_slice(src);
-            }
+            hw.yj[..nc * 2 * nq].iter_mut().for_each(|v| *v = 0.0);
         }
         let spheres = if c.is_empty() { &[][..] } else { &hw.sw[..] };
         let nx = self.nx();
@@ -586,9 +571,25 @@ impl MuscleDriven {
             for (k, zk) in hw.zh.iter_mut().enumerate() {
                 *zk = seed(x[k], slot(e1, k), slot(e2, k));
             }
-            let mut s = [HD::from_re(0.0)];
-            part.eval(&hw.zh, &mut s);
+            let ns = if spheres.is_empty() { 1 } else { hw.sout.len() };
+            let s = &mut hw.sout[..ns];
+            part.eval(&hw.zh, s);
             let h: SMatrix<f64, H, H> = s[0].eps1eps2.unwrap_generic(Const::<H>, Const::<H>);
+            if ns > 1 && e1 == e2 {
+                // The block's columns of the outputs' Jacobian (see the module docs).
+                for (g, grp) in self.groups.iter().enumerate() {
+                    for &sp in &grp.spheres {
+                        for k in 0..3 {
+                            let d: SVector<f64, H> =
+                                s[1 + 3 * sp + k].eps1.unwrap_generic(Const::<H>, U1);
+                            let row = &mut hw.yj[(3 * g + k) * n2..(3 * g + k + 1) * n2];
+                            for (p, &a) in e1.iter().enumerate() {
+                                row[a] += d[p];
+                            }
+                        }
+                    }
+                }
+            }
             for (p, &a) in e1.iter().enumerate() {
                 for (r, &b) in e2.iter().enumerate() {
                     hs[a * n2 + b] = h[(p, r)];
@@ -599,6 +600,16 @@ impl MuscleDriven {
         for a in 0..n2 {
             for b in 0..n2 {
                 h[a * ld + b] += hs[a * n2 + b];
+            }
+        }
+        if !c.is_empty() {
+            let ny = self.n_outputs();
+            output_jacobian[..ny * ld].iter_mut().for_each(|v| *v = 0.0);
+            for (row, src) in output_jacobian[..nc * ld]
+                .chunks_mut(ld)
+                .zip(hw.yj.chunks(n2))
+            {
+                row[..n2].copy_from_slice(src);
             }
         }
         // (w, q) block: ∂(M(q) λ)/∂q.
