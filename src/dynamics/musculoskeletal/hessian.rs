@@ -59,7 +59,8 @@ use std::collections::BTreeSet;
 /// [`crate::ad::HESS_CHUNK`]'s 8 cost fewer bytes per operation (49 parts instead of 81), and
 /// the passes here are arranged so that few more are needed: with 6, Moco's 2D model needs 7
 /// skeleton passes (one over the whole body, four over one leg and the pelvis, two over the
-/// torso and the pelvis). Six is also the widest muscle input `z = (a, s, ṡ, ℓ, ℓ̇, ℓ̇_λ)`.
+/// torso and the pelvis, which take [`NARROW`] ε₂ seeds). Six is also the widest muscle input
+/// `z = (a, s, ṡ, ℓ, ℓ̇, ℓ̇_λ)`.
 const H: usize = 6;
 type HD = HyperDualSVec64<H, H>;
 
@@ -260,10 +261,34 @@ fn skeleton_passes(sk: &crate::model::skeleton::Skeleton) -> Vec<SkeletonPass> {
     passes
 }
 
+/// ε₂ seeds of the skeleton passes whose second block is small (Moco's 2D model: the lumbar
+/// coordinate and its speed, whose two passes evaluate the torso and the pelvis): 21-part
+/// numbers instead of 49.
+const NARROW: usize = 2;
+
+/// One skeleton pass's inputs `z = (q, v)` and outputs (the weighted sum, then each sphere's
+/// force when the outputs' Jacobian is wanted), `M` seeds in ε₁ and `N` in ε₂.
+struct PassBufs<const M: usize, const N: usize> {
+    z: Vec<HyperDualSVec64<M, N>>,
+    out: Vec<HyperDualSVec64<M, N>>,
+}
+
+impl<const M: usize, const N: usize> PassBufs<M, N> {
+    fn new(nz: usize, nout: usize) -> Self {
+        let zero = HyperDualSVec64::from_re(0.0);
+        Self {
+            z: vec![zero; nz],
+            out: vec![zero; nout],
+        }
+    }
+}
+
 /// Reusable buffers of one thread.
 pub(super) struct HessWork {
     ad: AdWorkspace,
-    zh: Vec<HD>,
+    /// Skeleton-pass buffers at the two seed widths.
+    wide: PassBufs<H, H>,
+    narrow: PassBufs<H, NARROW>,
     hs: Vec<f64>,
     mv: Vec<f64>,
     mj: Vec<f64>,
@@ -281,9 +306,6 @@ pub(super) struct HessWork {
     loc: Vec<f64>,
     /// Per contact sphere, the output weights of its group's force.
     sw: Vec<[f64; 3]>,
-    /// A skeleton pass's outputs: the weighted sum, then each sphere's force when the
-    /// outputs' Jacobian is wanted.
-    sout: Vec<HD>,
     /// The outputs' Jacobian over `(q, v)`.
     yj: Vec<f64>,
 }
@@ -300,7 +322,8 @@ impl HessWork {
         let nl = 4 + 2 * p.coords.iter().map(Vec::len).max().unwrap_or(0);
         Self {
             ad: AdWorkspace::new(),
-            zh: vec![HD::from_re(0.0); 2 * nq],
+            wide: PassBufs::new(2 * nq, 1 + 3 * m.contacts.len()),
+            narrow: PassBufs::new(2 * nq, 1 + 3 * m.contacts.len()),
             hs: vec![0.0; 4 * nq * nq],
             mv: vec![0.0; nq],
             mj: vec![0.0; nq * nq],
@@ -316,7 +339,6 @@ impl HessWork {
             jac: vec![0.0; 6 * nl],
             loc: vec![0.0; nl * nl],
             sw: vec![[0.0; 3]; m.contacts.len()],
-            sout: vec![HD::from_re(0.0); 1 + 3 * m.contacts.len()],
             yj: vec![0.0; md.n_outputs() * 2 * nq],
         }
     }
@@ -483,14 +505,14 @@ fn chain_rule(
 }
 
 /// A hyper-dual number of value `v`, seeded in the given ε₁ / ε₂ slots.
-fn seed<const N: usize>(
+fn seed<const M: usize, const N: usize>(
     v: f64,
     slot1: Option<usize>,
     slot2: Option<usize>,
-) -> HyperDualSVec64<N, N> {
+) -> HyperDualSVec64<M, N> {
     let mut x = HyperDualSVec64::from_re(v);
     if let Some(k) = slot1 {
-        x.eps1 = Derivative::derivative_generic(Const::<N>, U1, k);
+        x.eps1 = Derivative::derivative_generic(Const::<M>, U1, k);
     }
     if let Some(k) = slot2 {
         x.eps2 = Derivative::derivative_generic(U1, Const::<N>, k);
@@ -514,6 +536,55 @@ impl MuscleDriven {
             || HessWork::new(self),
             |hw| self.structured_hessian(hw, x, u, (w, c), out),
         )
+    }
+
+    /// One skeleton pass with `M` seeds in ε₁ and `N` in ε₂: its block of the skeleton part's Hessian into
+    /// `hs` (`2nq × 2nq`) and, for a diagonal pass when the outputs are wanted (the part has
+    /// sphere weights), its columns of the outputs' Jacobian added to `yj`.
+    fn skeleton_pass<const M: usize, const N: usize>(
+        &self,
+        part: &SkeletonPart<'_>,
+        pass: &SkeletonPass,
+        x: &[f64],
+        b: &mut PassBufs<M, N>,
+        hs: &mut [f64],
+        yj: &mut [f64],
+    ) {
+        let (e1, e2) = (&pass.e1, &pass.e2);
+        let n2 = 2 * self.model.nq();
+        let slot = |e: &[usize], k: usize| e.iter().position(|&i| i == k);
+        for (k, zk) in b.z.iter_mut().enumerate() {
+            *zk = seed(x[k], slot(e1, k), slot(e2, k));
+        }
+        let ns = if part.spheres.is_empty() {
+            1
+        } else {
+            b.out.len()
+        };
+        let s = &mut b.out[..ns];
+        part.eval(&b.z, s);
+        let h: SMatrix<f64, M, N> = s[0].eps1eps2.unwrap_generic(Const::<M>, Const::<N>);
+        if ns > 1 && e1 == e2 {
+            // The block's columns of the outputs' Jacobian (see the module docs).
+            for (g, grp) in self.groups.iter().enumerate() {
+                for &sp in &grp.spheres {
+                    for k in 0..3 {
+                        let d: SVector<f64, M> =
+                            s[1 + 3 * sp + k].eps1.unwrap_generic(Const::<M>, U1);
+                        let row = &mut yj[(3 * g + k) * n2..(3 * g + k + 1) * n2];
+                        for (p, &a) in e1.iter().enumerate() {
+                            row[a] += d[p];
+                        }
+                    }
+                }
+            }
+        }
+        for (p, &a) in e1.iter().enumerate() {
+            for (r, &b) in e2.iter().enumerate() {
+                hs[a * n2 + b] = h[(p, r)];
+                hs[b * n2 + a] = h[(p, r)];
+            }
+        }
     }
 
     fn structured_hessian(
@@ -558,8 +629,8 @@ impl MuscleDriven {
         let w_acc = &u[nm + na..nm + na + nq];
         hw.hs.iter_mut().for_each(|v| *v = 0.0);
         let hs = &mut hw.hs[..n2 * n2];
+        let yj = &mut hw.yj[..];
         for pass in &self.plan.skeleton_passes {
-            let (e1, e2) = (&pass.e1, &pass.e2);
             let part = SkeletonPart {
                 md: self,
                 lambda,
@@ -567,34 +638,10 @@ impl MuscleDriven {
                 bodies: &pass.bodies,
                 spheres,
             };
-            let slot = |e: &[usize], k: usize| e.iter().position(|&i| i == k);
-            for (k, zk) in hw.zh.iter_mut().enumerate() {
-                *zk = seed(x[k], slot(e1, k), slot(e2, k));
-            }
-            let ns = if spheres.is_empty() { 1 } else { hw.sout.len() };
-            let s = &mut hw.sout[..ns];
-            part.eval(&hw.zh, s);
-            let h: SMatrix<f64, H, H> = s[0].eps1eps2.unwrap_generic(Const::<H>, Const::<H>);
-            if ns > 1 && e1 == e2 {
-                // The block's columns of the outputs' Jacobian (see the module docs).
-                for (g, grp) in self.groups.iter().enumerate() {
-                    for &sp in &grp.spheres {
-                        for k in 0..3 {
-                            let d: SVector<f64, H> =
-                                s[1 + 3 * sp + k].eps1.unwrap_generic(Const::<H>, U1);
-                            let row = &mut hw.yj[(3 * g + k) * n2..(3 * g + k + 1) * n2];
-                            for (p, &a) in e1.iter().enumerate() {
-                                row[a] += d[p];
-                            }
-                        }
-                    }
-                }
-            }
-            for (p, &a) in e1.iter().enumerate() {
-                for (r, &b) in e2.iter().enumerate() {
-                    hs[a * n2 + b] = h[(p, r)];
-                    hs[b * n2 + a] = h[(p, r)];
-                }
+            if pass.e2.len() <= NARROW {
+                self.skeleton_pass(&part, pass, x, &mut hw.narrow, hs, yj);
+            } else {
+                self.skeleton_pass(&part, pass, x, &mut hw.wide, hs, yj);
             }
         }
         for a in 0..n2 {
