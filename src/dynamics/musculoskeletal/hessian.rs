@@ -47,6 +47,7 @@
 
 use super::{scratch, MuscleDriven, Work};
 use crate::ad::{AdWorkspace, VectorFunction};
+use crate::model::muscle::metabolics::Bhargava2004;
 use crate::model::muscle::TendonModel;
 use crate::model::Model;
 use crate::ocp::{HessianOut, PhaseDynamics};
@@ -62,7 +63,6 @@ use std::collections::BTreeSet;
 /// torso and the pelvis, which take [`NARROW`] ε₂ seeds). Six is also the widest muscle input
 /// `z = (a, s, ṡ, ℓ, ℓ̇, ℓ̇_λ)`.
 const H: usize = 6;
-type HD = HyperDualSVec64<H, H>;
 
 /// Coordinates per path pass. A path pass seeds coordinates only (its velocities and λ are
 /// constants, see [`MuscleDriven::path_pass`]), so three cover a leg of Moco's 2D model
@@ -504,6 +504,29 @@ fn chain_rule(
     }
 }
 
+/// Inputs of a rigid-tendon muscle's local functions (`(a, ℓ, ℓ̇, ℓ̇_λ)` for the muscle
+/// part, `(a, e, ℓ, ℓ̇)` for the metabolic rate): their passes take 25-part numbers.
+const NARROW_MUSCLE: usize = 4;
+
+/// Gradient and Hessian of `f` at `z` (at most `N` inputs), padded with zeros to [`H`], from
+/// one hyper-dual pass with `N` seeds.
+fn local_derivatives<const N: usize>(
+    z: &[f64],
+    f: impl FnOnce(&[HyperDualSVec64<N, N>]) -> HyperDualSVec64<N, N>,
+) -> (SVector<f64, H>, SMatrix<f64, H, H>) {
+    let mut zh = [HyperDualSVec64::<N, N>::from_re(0.0); N];
+    for (k, (h, &v)) in zh.iter_mut().zip(z).enumerate() {
+        *h = seed(v, Some(k), Some(k));
+    }
+    let g = f(&zh[..z.len()]);
+    let gz: SVector<f64, N> = g.eps1.unwrap_generic(Const::<N>, U1);
+    let gzz: SMatrix<f64, N, N> = g.eps1eps2.unwrap_generic(Const::<N>, Const::<N>);
+    let mut out: (SVector<f64, H>, SMatrix<f64, H, H>) = (SVector::zeros(), SMatrix::zeros());
+    out.0.fixed_rows_mut::<N>(0).copy_from(&gz);
+    out.1.fixed_view_mut::<N, N>(0, 0).copy_from(&gzz);
+    out
+}
+
 /// A hyper-dual number of value `v`, seeded in the given ε₁ / ε₂ slots.
 fn seed<const M: usize, const N: usize>(
     v: f64,
@@ -693,20 +716,19 @@ impl MuscleDriven {
                 hw.idx[ns + c.len() + t] = nq + cc;
             }
             // g over z = (a, [s, ṡ], ℓ, ℓ̇, ℓ̇_λ).
-            let y = hw.yval[i];
-            let mut z = [HD::from_re(0.0); 6];
-            z[0] = seed(x[2 * nq + i], Some(0), Some(0));
+            let mut z = [0.0; H];
+            z[0] = x[2 * nq + i];
             if compliant {
-                z[1] = seed(x[2 * nq + nm + k_compliant], Some(1), Some(1));
-                z[2] = seed(u[nq + nm + na + k_compliant], Some(2), Some(2));
+                z[1] = x[2 * nq + nm + k_compliant];
+                z[2] = u[nq + nm + na + k_compliant];
             }
-            for k in 0..3 {
-                z[ns + k] = seed(y[k], Some(ns + k), Some(ns + k));
-            }
+            z[ns..ns + 3].copy_from_slice(&hw.yval[i]);
             let mu_i = if compliant { mu[k_compliant] } else { 0.0 };
-            let g = self.muscle_part(i, &z[..nz], mu_i);
-            let gz: SVector<f64, H> = g.eps1.unwrap_generic(Const::<H>, U1);
-            let gzz: SMatrix<f64, H, H> = g.eps1eps2.unwrap_generic(Const::<H>, Const::<H>);
+            let (gz, gzz) = if nz <= NARROW_MUSCLE {
+                local_derivatives::<NARROW_MUSCLE>(&z[..nz], |z| self.muscle_part(i, z, mu_i))
+            } else {
+                local_derivatives::<H>(&z[..nz], |z| self.muscle_part(i, z, mu_i))
+            };
             let offsets = self.plan.offsets[i];
             chain_rule(hw, (ns, np, 3), offsets, (&gz, &gzz), 1.0, (&mut *h, ld));
             if let Some(cm) = c_met {
@@ -754,30 +776,19 @@ impl MuscleDriven {
             hw.idx[ns + t] = k;
             hw.idx[ns + cc.len() + t] = nq + k;
         }
-        let y = hw.yval[i];
-        let mut z = [HD::from_re(0.0); 6];
-        z[0] = seed(x[2 * nq + i], Some(0), Some(0));
-        z[1] = seed(u[i], Some(1), Some(1));
+        let mut z = [0.0; H];
+        z[0] = x[2 * nq + i];
+        z[1] = u[i];
         if compliant {
-            z[2] = seed(x[2 * nq + nm + k_compliant], Some(2), Some(2));
-            z[3] = seed(u[nm + na + nq + k_compliant], Some(3), Some(3));
+            z[2] = x[2 * nq + nm + k_compliant];
+            z[3] = u[nm + na + nq + k_compliant];
         }
-        for k in 0..2 {
-            z[ns + k] = seed(y[k], Some(ns + k), Some(ns + k));
-        }
-        let (l, ld_) = (z[ns], z[ns + 1]);
-        let o = match mus.params.tendon {
-            TendonModel::Rigid => mus.rigid(z[0], l, ld_),
-            TendonModel::CompliantTendonForce => {
-                mus.tendon_force_implicit(z[0], z[2], z[3], l, ld_).0
-            }
-            TendonModel::CompliantFiberLength => {
-                mus.fiber_length_implicit(z[0], z[2], z[3], l, ld_).0
-            }
+        z[ns..ns + 2].copy_from_slice(&hw.yval[i][..2]);
+        let (gz, gzz) = if nz <= NARROW_MUSCLE {
+            local_derivatives::<NARROW_MUSCLE>(&z[..nz], |z| self.metabolic_local(met, i, z))
+        } else {
+            local_derivatives::<H>(&z[..nz], |z| self.metabolic_local(met, i, z))
         };
-        let g = met.rates(i, z[1], &o, mus.params.max_isometric_force).total;
-        let gz: SVector<f64, H> = g.eps1.unwrap_generic(Const::<H>, U1);
-        let gzz: SMatrix<f64, H, H> = g.eps1eps2.unwrap_generic(Const::<H>, Const::<H>);
         let offsets = self.plan.offsets[i];
         chain_rule(hw, (ns, np, 2), offsets, (&gz, &gzz), c, (h, ld));
         let jac = &hw.jac[..nz * nl];
@@ -787,8 +798,25 @@ impl MuscleDriven {
         }
     }
 
+    /// Muscle `i`'s metabolic rate `Ė_i` at `z = (a, e, [s, ṡ], ℓ, ℓ̇)`.
+    fn metabolic_local<T: Real>(&self, met: &Bhargava2004, i: usize, z: &[T]) -> T {
+        let mus = &self.model.muscles.muscles[i];
+        let n = z.len();
+        let (l, ld) = (z[n - 2], z[n - 1]);
+        let o = match mus.params.tendon {
+            TendonModel::Rigid => mus.rigid(z[0], l, ld),
+            TendonModel::CompliantTendonForce => {
+                mus.tendon_force_implicit(z[0], z[2], z[3], l, ld).0
+            }
+            TendonModel::CompliantFiberLength => {
+                mus.fiber_length_implicit(z[0], z[2], z[3], l, ld).0
+            }
+        };
+        met.rates(i, z[1], &o, mus.params.max_isometric_force).total
+    }
+
     /// `g_i(z) = F_T ℓ̇_λ + μ E` for `z = (a, [s, ṡ], ℓ, ℓ̇, ℓ̇_λ)`.
-    fn muscle_part(&self, i: usize, z: &[HD], mu: f64) -> HD {
+    fn muscle_part<T: Real>(&self, i: usize, z: &[T], mu: f64) -> T {
         let mus = &self.model.muscles.muscles[i];
         let n = z.len();
         let (l, ld, ll) = (z[n - 3], z[n - 2], z[n - 1]);
