@@ -123,6 +123,10 @@ pub(super) struct Workspace {
     pub main: ThreadWorkspace,
     /// Buffers of the extra evaluation threads.
     pub extra: Vec<ThreadWorkspace>,
+    /// The extra evaluation threads, kept between calls so that their per-thread model
+    /// workspaces ([`crate::dynamics`]' scratch) are built once; `None` with one thread, or
+    /// when the threads could not be started (then the calling thread does all the work).
+    pub pool: Option<rayon_core::ThreadPool>,
     /// Per point and per output integral divided by a displacement: the integrand `g` and its
     /// gradient over `ζ` (from `y` and `yjac`), as the last Hessian's point pass stored them.
     pub div: Vec<f64>,

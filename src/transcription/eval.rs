@@ -233,10 +233,15 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             .chunks_mut((per * m).max(1))
             .enumerate()
             .map(move |(k, f)| (k * per, f, jv.next().filter(|_| with_jacobian)));
-        share(items, (&mut ws.main, &mut ws.extra), |t, (j0, f, j)| {
-            let bufs = (&mut t.ad, &mut t.zeta[..], &mut t.lin[..]);
-            self.eval_range(x, j0, f, j, bufs)
-        })
+        share(
+            ws.pool.as_ref(),
+            items,
+            (&mut ws.main, &mut ws.extra),
+            |t, (j0, f, j)| {
+                let bufs = (&mut t.ad, &mut t.zeta[..], &mut t.lin[..]);
+                self.eval_range(x, j0, f, j, bufs)
+            },
+        )
     }
 
     /// Sizes the workers' buffers (one per thread: `ws.main`, then `ws.extra`) and returns
@@ -244,7 +249,22 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
     /// slowed by something else on the machine leaves its share to the others.
     fn workers(&self, ws: &mut Workspace) -> usize {
         let n = self.layout.n_points;
-        let threads = self.settings.threads.clamp(1, n.max(1));
+        let mut threads = self.settings.threads.clamp(1, n.max(1));
+        if threads > 1
+            && ws
+                .pool
+                .as_ref()
+                .is_none_or(|p| p.current_num_threads() != threads - 1)
+        {
+            ws.pool = rayon_core::ThreadPoolBuilder::new()
+                .num_threads(threads - 1)
+                .thread_name(|i| format!("sinew-eval-{i}"))
+                .build()
+                .ok();
+            if ws.pool.is_none() {
+                threads = 1;
+            }
+        }
         ws.extra.resize_with(threads - 1, Default::default);
         let size = (ws.zeta.len(), ws.hess.len(), ws.wa.len());
         for t in std::iter::once(&mut ws.main).chain(ws.extra.iter_mut()) {
@@ -520,10 +540,15 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
             .enumerate()
             .map(move |(k, c)| (k * per, c, div.next().unwrap_or_default()));
         let ms = (&ws.mu[..], &ws.scale[..]);
-        let none = share(items, (&mut ws.main, &mut ws.extra), |t, (j0, c, d)| {
-            self.hessian_range(x, j0, sl, ms, (c, d), t);
-            Ok::<(), std::convert::Infallible>(())
-        });
+        let none = share(
+            ws.pool.as_ref(),
+            items,
+            (&mut ws.main, &mut ws.extra),
+            |t, (j0, c, d)| {
+                self.hessian_range(x, j0, sl, ms, (c, d), t);
+                Ok::<(), std::convert::Infallible>(())
+            },
+        );
         none.unwrap_or_else(|e| match e {});
     }
 
@@ -541,10 +566,15 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         let per = self.workers(ws);
         let scale = &ws.scale[..];
         let items = ws.gpt.chunks_mut(per * stride).enumerate();
-        let none = share(items, (&mut ws.main, &mut ws.extra), |t, (k, c)| {
-            self.goal_gradients(x, k * per, scale, c, t);
-            Ok::<(), std::convert::Infallible>(())
-        });
+        let none = share(
+            ws.pool.as_ref(),
+            items,
+            (&mut ws.main, &mut ws.extra),
+            |t, (k, c)| {
+                self.goal_gradients(x, k * per, scale, c, t);
+                Ok::<(), std::convert::Infallible>(())
+            },
+        );
         none.unwrap_or_else(|e| match e {});
         let mut dt = 0.0;
         for (j, g) in ws.gpt.chunks(stride).enumerate() {
@@ -657,23 +687,24 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
 }
 
 /// Runs `work` on every item, each taken by whichever worker is free: the first worker on the
-/// calling thread, the others on scoped threads. Dynamic sharing keeps the cores busy when one
+/// calling thread, the others on `pool`'s threads. Dynamic sharing keeps the cores busy when one
 /// of them is slowed (another process, a virtual machine's neighbour) or when the items
 /// differ in cost. Returns the error of the earliest failed item. With one worker it runs in
 /// place and allocates nothing.
 fn share<I: Send, W: Send, E: Send>(
+    pool: Option<&rayon_core::ThreadPool>,
     items: impl Iterator<Item = I> + Send,
     (first, rest): (&mut W, &mut [W]),
     work: impl Fn(&mut W, I) -> Result<(), E> + Sync,
 ) -> Result<(), E> {
     use std::sync::{Mutex, PoisonError};
-    if rest.is_empty() {
+    let Some(pool) = pool.filter(|_| !rest.is_empty()) else {
         let mut r = Ok(());
         for item in items {
             r = r.and(work(first, item));
         }
         return r;
-    }
+    };
     let queue = Mutex::new(items.enumerate());
     let failed: Mutex<Option<(usize, E)>> = Mutex::new(None);
     let run = |w: &mut W| loop {
@@ -686,10 +717,10 @@ fn share<I: Send, W: Send, E: Send>(
             }
         }
     };
-    std::thread::scope(|sc| {
+    pool.in_place_scope(|sc| {
         for w in rest.iter_mut() {
             let run = &run;
-            sc.spawn(move || run(w));
+            sc.spawn(move |_| run(w));
         }
         run(first);
     });
