@@ -1,6 +1,6 @@
 //! A running node from continuous dynamics: `x_{k+1} = F(x_k, u_k)`, `ℓ_k = dt · l(x_k, u_k)`.
 //!
-//! Integrators (state `x = [q; q̇; a]`, see [`super::dynamics`]):
+//! Integrators (state `x = [q; q̇; a]`, see [`crate::dynamics`]):
 //!
 //! * [`Integrator::SemiImplicitEuler`] (crocoddyl's `IntegratedActionModelEuler`):
 //!   `q̇' = q̇ + dt q̈(x, u)`, `q' = q + dt q̇'`, `a' = a + dt ȧ(x, u)`.

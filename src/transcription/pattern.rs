@@ -51,7 +51,7 @@ pub struct PointPattern {
     /// Input groups of `ζ` for the Hessian of everything but the residual, the model outputs
     /// taken as constants: the passes when the dynamics adds the curvature of the residual
     /// and of the outputs itself ([`crate::ocp::PhaseDynamics::add_residual_hessian`]).
-    /// Inputs that couple share a group where they fit ([`group_inputs`]).
+    /// Inputs that couple share a group where they fit (`group_inputs`).
     pub rest: crate::ad::HessianGroups,
     /// The inputs coupled to the duration in that Hessian (free time only): its `T` row,
     /// from first-order passes ([`crate::ad::AdWorkspace::weighted_hessian_timed`]).

@@ -1,5 +1,5 @@
 //! sinew's own model files (TOML): load into the same [`Model`] the `.osim` importer builds,
-//! and write any [`Model`] back ([`write`]), so `sinew model convert in.osim out.toml` gives a
+//! and write any [`Model`] back ([`write()`]), so `sinew model convert in.osim out.toml` gives a
 //! file that loads to the same numbers.
 //!
 //! Units are SI everywhere: kg, m, s, N, rad. Angles may instead be given in degrees through a
