@@ -4,8 +4,8 @@
 //! Evaluated with `f64` it gives values; evaluated with forward-mode dual numbers from
 //! [`num_dual`] it gives exact first derivatives (`Dual64`, `DualVec`) and exact second
 //! derivatives (`HyperDual64`, `Dual2`). Nothing in a model may branch on derivative parts:
-//! branches look at [`DualStruct::re`](num_dual::DualStruct::re) only, so all scalar types follow the
-//! same code path.
+//! branches look at [`DualStruct::re`](num_dual::DualStruct::re) only, so all scalar types
+//! follow the same code path.
 //!
 //! `Real` bundles nalgebra's [`RealField`] (so `Vector3<T>`, `Matrix3<T>`, `UnitQuaternion<T>`
 //! work) with num-dual's [`DualNum<f64>`] (so `T::from(2.0)` and `x.re()` work).

@@ -111,8 +111,6 @@ pub(super) struct Workspace {
     pub gj: Vec<f64>,
     /// Per point: the integrands' weighted gradient and duration term (gradient pass).
     pub gpt: Vec<f64>,
-    /// The residual's Jacobian in its linear controls (calling thread).
-    pub lin: Vec<f64>,
     pub hess: Vec<f64>,
     pub wa: Vec<f64>,
     pub wb: Vec<f64>,
@@ -289,7 +287,6 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
         me.jac_groups = me
             .pattern
             .jacobian_groups(nx, nr, me.layout.nzeta(), &me.lin_cols);
-        me.ws.lin = vec![0.0; nr * me.lin_cols.len()];
         let (read, light): (Vec<usize>, Vec<usize>) = me
             .pattern
             .goals

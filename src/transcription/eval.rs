@@ -224,7 +224,7 @@ impl<D: PhaseDynamics, U: PhaseTerms> Collocation<D, U> {
     ) -> EvalResult {
         let (m, nzeta, n) = (self.dims.m_con, self.layout.nzeta(), self.layout.n_points);
         let per = self.workers(ws);
-        let nl = ws.lin.len();
+        let nl = self.phase.residual_names.len() * self.lin_cols.len();
         for t in std::iter::once(&mut ws.main).chain(ws.extra.iter_mut()) {
             t.lin.resize(nl, 0.0);
         }

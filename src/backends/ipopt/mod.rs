@@ -11,9 +11,9 @@
 //!
 //! Guarantees: setup problems come back as [`BackendError`]; everything that happens during
 //! the solve (non-convergence, NaNs, evaluation errors, panics in callbacks, Ctrl-C) comes back
-//! as a [`SolveStatus`](crate::nlp::SolveStatus) in the [`NlpSolution`], whose `x` is the best iterate when the solve
-//! did not converge. With Ipopt < 3.13 solves are serialised process-wide (MUMPS is not
-//! thread-safe there).
+//! as a [`SolveStatus`](crate::nlp::SolveStatus) in the [`NlpSolution`], whose `x` is the best
+//! iterate when the solve did not converge. With Ipopt < 3.13 solves are serialised
+//! process-wide (MUMPS is not thread-safe there).
 
 mod best;
 mod callbacks;

@@ -561,9 +561,9 @@ impl MuscleDriven {
         )
     }
 
-    /// One skeleton pass with `M` seeds in ε₁ and `N` in ε₂: its block of the skeleton part's Hessian into
-    /// `hs` (`2nq × 2nq`) and, for a diagonal pass when the outputs are wanted (the part has
-    /// sphere weights), its columns of the outputs' Jacobian added to `yj`.
+    /// One skeleton pass with `M` seeds in ε₁ and `N` in ε₂: its block of the skeleton part's
+    /// Hessian into `hs` (`2nq × 2nq`) and, for a diagonal pass when the outputs are wanted
+    /// (the part has sphere weights), its columns of the outputs' Jacobian added to `yj`.
     fn skeleton_pass<const M: usize, const N: usize>(
         &self,
         part: &SkeletonPart<'_>,
