@@ -39,6 +39,12 @@ pub trait RefArith: Sized {
     /// Whether kernels should skip structural zeros for this type (see `ref_arith_sparse`).
     /// For `f64` and the narrow duals the tests cost more than the arithmetic they save.
     const SPARSE: bool = false;
+    /// Whether this is an exact constant zero (value zero, no derivative parts stored), for
+    /// kernels that skip whole terms; always `false` for the types that are not `SPARSE`.
+    #[inline(always)]
+    fn is_zero_const(&self) -> bool {
+        false
+    }
     /// `self · o`
     fn mul_r(&self, o: &Self) -> Self;
     /// `self + o`
@@ -208,6 +214,10 @@ macro_rules! ref_arith_sparse {
         #[allow(clippy::redundant_closure_call)]
         impl<$($g)*> RefArith for $t {
             const SPARSE: bool = true;
+            #[inline(always)]
+            fn is_zero_const(&self) -> bool {
+                ZeroConst::zero_const(self)
+            }
             #[inline]
             fn mul_r(&self, o: &Self) -> Self {
                 $mul(self, o)

@@ -1,5 +1,7 @@
 //! Workspace for the skeleton algorithms (one per scalar type and thread).
 
+use super::joint::JointModel;
+use super::kinematics::RevoluteFrames;
 use super::spatial::{Pose, SpatialInertia};
 use super::Skeleton;
 use crate::scalar::Real;
@@ -37,6 +39,9 @@ pub struct SkeletonData<T: Real> {
     pub(crate) po: Vec<Pose<f64>>,
     pub(crate) co: Vec<Pose<f64>>,
     pub(crate) co_inv: Vec<Pose<f64>>,
+    /// Per body with a revolute joint, the constants of its pose in the parent
+    /// ([`RevoluteFrames`]).
+    pub(crate) revolute: Vec<Option<RevoluteFrames>>,
     /// Generalized forces (inverse dynamics output / bias).
     pub(crate) tau: DVector<T>,
     /// Mass matrix (lower and upper triangles filled).
@@ -69,6 +74,17 @@ impl Skeleton {
                 i: i.i.map(T::c),
             })
             .collect();
+        let po: Vec<Pose<f64>> = self.nodes.iter().map(|n| pose(&n.parent_offset)).collect();
+        let co_inv: Vec<Pose<f64>> = co.iter().map(|p| p.inverse()).collect();
+        let revolute = self
+            .nodes
+            .iter()
+            .enumerate()
+            .map(|(i, n)| match &n.joint {
+                JointModel::Revolute(a) => Some(RevoluteFrames::new(a, &po[i], &co[i], &co_inv[i])),
+                _ => None,
+            })
+            .collect();
         SkeletonData {
             x_parent: vec![Pose::identity(); nb],
             x_world: vec![Pose::identity(); nb],
@@ -81,9 +97,10 @@ impl Skeleton {
             inertia,
             inertia_f,
             ic: inertia_zero(nb),
-            po: self.nodes.iter().map(|n| pose(&n.parent_offset)).collect(),
-            co_inv: co.iter().map(|p| p.inverse()).collect(),
+            po,
+            co_inv,
             co,
+            revolute,
             tau: DVector::zeros(nv),
             mass: DMatrix::zeros(nv, nv),
             chol: DMatrix::zeros(nv, nv),

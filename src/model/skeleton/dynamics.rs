@@ -9,7 +9,7 @@
 use super::data::SkeletonData;
 use super::spatial::{cross_force_into, cross_motion_into, dot6, join};
 use super::{Skeleton, SkeletonError};
-use crate::scalar::{Real, Sum};
+use crate::scalar::{Real, RefArith, Sum};
 use nalgebra::{DMatrix, Vector3, Vector6};
 
 impl Skeleton {
@@ -127,8 +127,10 @@ impl Skeleton {
         }
         let inertia = &d.inertia_f[i];
         let iv = inertia.mul_of(v);
+        // Bodies without a load (constant zeros) skip the load terms.
         let ext = f_ext
             .get(i)
+            .filter(|fe| !fe.iter().all(RefArith::is_zero_const))
             .map(|fe| (&d.x_world[i], fe, d.x_world[i].p_cross(fe, 3)));
         let f = &mut d.f[i];
         for c in 0..6 {

@@ -87,6 +87,15 @@ impl Skeleton {
     /// Joint quantities of body `i`: `x_parent`, motion subspace, bias `Ṡq̇`, joint twist.
     pub(crate) fn joint_local<T: Real>(&self, d: &mut SkeletonData<T>, i: usize, q: &[T], v: &[T]) {
         let n = &self.nodes[i];
+        if let Some(rf) = &d.revolute[i] {
+            rf.pose_into(&mut d.x_parent[i], q[n.q_start]);
+            for (e, &c) in d.s[n.v_start].iter_mut().zip(rf.s.iter()) {
+                *e = T::c(c);
+            }
+            d.c_j[i].iter_mut().for_each(|e| *e = T::zero());
+            self.joint_twist(d, i, v);
+            return;
+        }
         let (qs, vs, nv) = (n.q_start, n.v_start, n.joint.nv());
         let vj = &v[vs..vs + nv];
         let s = &mut d.s[vs..vs + nv];
@@ -263,6 +272,63 @@ impl Skeleton {
             e -= g.dot(&d.x_world[i].apply(&n.body.com.map(T::c))) * n.body.mass;
         }
         e
+    }
+}
+
+/// The constants of a revolute joint's pose in the parent body.
+///
+/// With the joint frames `P` (in the parent) and `C` (in the child) constant and the joint
+/// rotation `R(θ) = 1 + sin θ·K + (cos θ − 1)·(1 − a aᵀ)` about the unit axis `a`
+/// (`K = [a]×`, as [`axis_rotation`](super::spatial::axis_rotation)), the pose
+/// `X_λi = P·R(θ)·C⁻¹` is, entry by entry, `c₀ + sin θ·c₁ + (cos θ − 1)·c₂`: rotation
+/// `R_P R(θ) R_C⁻¹`, translation `R_P R(θ) p_C⁻¹ + p_P`. The motion subspace `C·[a; 0]` and
+/// the bias (zero) are constant.
+#[derive(Debug, Clone)]
+pub(crate) struct RevoluteFrames {
+    /// `c₀, c₁, c₂` of the rotation.
+    r: [nalgebra::Matrix3<f64>; 3],
+    /// `c₀, c₁, c₂` of the translation.
+    p: [Vector3<f64>; 3],
+    /// The motion subspace column in the body frame.
+    pub(crate) s: Vector6<f64>,
+}
+
+impl RevoluteFrames {
+    pub(crate) fn new(
+        a: &Vector3<f64>,
+        po: &super::spatial::Pose<f64>,
+        co: &super::spatial::Pose<f64>,
+        co_inv: &super::spatial::Pose<f64>,
+    ) -> Self {
+        let k = a.cross_matrix();
+        let p = nalgebra::Matrix3::identity() - a * a.transpose();
+        let m = [nalgebra::Matrix3::identity(), k, p];
+        Self {
+            r: m.map(|m| po.r * m * co_inv.r),
+            p: std::array::from_fn(|j| {
+                po.r * m[j] * co_inv.p + if j == 0 { po.p } else { Vector3::zeros() }
+            }),
+            s: co.motion_to_parent_of(&super::spatial::join(a, &Vector3::zeros())),
+        }
+    }
+
+    /// `out = X_λi(θ)`.
+    #[inline]
+    pub(crate) fn pose_into<T: Real>(&self, out: &mut super::spatial::Pose<T>, theta: T) {
+        let (sn, cm1) = (theta.sin(), theta.cos() - T::one());
+        let entry = |c: [f64; 3]| {
+            let mut s = Sum::new();
+            s.constant(c[0]);
+            s.scaled(&sn, c[1]);
+            s.scaled(&cm1, c[2]);
+            s.finish()
+        };
+        for i in 0..3 {
+            for j in 0..3 {
+                out.r[(i, j)] = entry([self.r[0][(i, j)], self.r[1][(i, j)], self.r[2][(i, j)]]);
+            }
+            out.p[i] = entry([self.p[0][i], self.p[1][i], self.p[2][i]]);
+        }
     }
 }
 

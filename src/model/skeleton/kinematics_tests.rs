@@ -92,3 +92,39 @@ fn body_jacobian_maps_wrenches_to_generalized_forces() {
         assert!((jv - tw[r]).abs() < 1e-12);
     }
 }
+
+#[test]
+fn revolute_frames_match_the_generic_joint_transform() {
+    use super::spatial::{sandwich_into, Pose};
+    let s = joint_zoo(true);
+    let mut d = s.create_data::<f64>();
+    let mut rng = Rng::new(5);
+    let q = random_q(&s, &mut rng);
+    let v = rng.vec(s.nv(), 1.0);
+    s.forward_velocities(&mut d, &q, &v);
+    let mut checked = 0;
+    for i in 1..s.n_bodies() {
+        if d.revolute[i].is_none() {
+            continue;
+        }
+        let n = &s.nodes[i];
+        let (q0, v0) = (n.q_start, n.v_start);
+        let mut sj = [Vector6::zeros()];
+        let (xj, c) = n.joint.calc(&q[q0..q0 + 1], &v[v0..v0 + 1], &mut sj);
+        let mut x = Pose::identity();
+        sandwich_into(&mut x, &d.po[i], &xj, &d.co_inv[i]);
+        assert!(
+            (x.r - d.x_parent[i].r).norm() < 1e-14,
+            "rotation of body {i}"
+        );
+        assert!(
+            (x.p - d.x_parent[i].p).norm() < 1e-14,
+            "translation of body {i}"
+        );
+        let si = d.co[i].motion_to_parent_of(&sj[0]);
+        assert!((si - d.s[v0]).norm() < 1e-14, "motion subspace of body {i}");
+        assert_eq!((c.norm(), d.c_j[i].norm()), (0.0, 0.0));
+        checked += 1;
+    }
+    assert_eq!(checked, 1, "the zoo has one pin joint");
+}

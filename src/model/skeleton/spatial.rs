@@ -126,9 +126,8 @@ impl<T: Real> Pose<T> {
     #[inline]
     pub fn rot_lin(&self, f: &Vector6<T>) -> [T; 3] {
         let r = &self.r;
-        std::array::from_fn(|i| {
-            T::dot3([&r[(i, 0)], &r[(i, 1)], &r[(i, 2)]], [&f[3], &f[4], &f[5]])
-        })
+        let e = |i: usize| T::dot3([&r[(i, 0)], &r[(i, 1)], &r[(i, 2)]], [&f[3], &f[4], &f[5]]);
+        [e(0), e(1), e(2)]
     }
 
     /// `s + (force_to_parent(f))_c`, with `fl = R f_lin` ([`Self::rot_lin`]).
@@ -393,10 +392,12 @@ fn sums6<T: Real>(entry: impl Fn(usize, &mut Sum<T>)) -> Vector6<T> {
 /// `p × x` with `x` the three entries of `m` from `k` on.
 #[inline]
 fn cross_p6<T: Real>(p: &Vector3<T>, m: &Vector6<T>, k: usize) -> [T; 3] {
-    std::array::from_fn(|i| {
+    // An array literal, not `array::from_fn`, which builds the array aside and copies it out.
+    let e = |i: usize| {
         let (i1, i2) = ((i + 1) % 3, (i + 2) % 3);
         T::mul2_sub(&p[i1], &m[k + i2], &p[i2], &m[k + i1])
-    })
+    };
+    [e(0), e(1), e(2)]
 }
 
 /// `s + (x × y)_i` for `x` the entries of `m` from `k` on and `y` those of `n` from `l` on.
