@@ -216,7 +216,7 @@ macro_rules! ref_arith_sparse {
             const SPARSE: bool = true;
             #[inline(always)]
             fn is_zero_const(&self) -> bool {
-                ZeroConst::zero_const(self)
+                self.re == 0.0 $(&& self.$part == num_dual::Derivative::none())*
             }
             #[inline]
             fn mul_r(&self, o: &Self) -> Self {
@@ -232,18 +232,7 @@ macro_rules! ref_arith_sparse {
             }
             $($extra)*
         }
-        impl<$($g)*> ZeroConst for $t {
-            #[inline]
-            fn zero_const(&self) -> bool {
-                self.re == 0.0 $(&& self.$part == num_dual::Derivative::none())*
-            }
-        }
     )*};
-}
-
-/// Whether a dual number is the constant zero (value zero, no derivative parts stored).
-trait ZeroConst {
-    fn zero_const(&self) -> bool;
 }
 
 /// `a + b` (or `a − b`), returning an operand alone when the other is a constant zero
@@ -251,14 +240,14 @@ trait ZeroConst {
 #[inline]
 fn sum_skipping_zero<T>(a: &T, b: &T, subtract: bool) -> T
 where
-    T: ZeroConst + Copy,
+    T: RefArith + Copy,
     for<'x> &'x T: std::ops::Add<&'x T, Output = T> + std::ops::Sub<&'x T, Output = T>,
 {
-    if b.zero_const() {
+    if b.is_zero_const() {
         *a
     } else if subtract {
         a - b
-    } else if a.zero_const() {
+    } else if a.is_zero_const() {
         *b
     } else {
         a + b
@@ -269,10 +258,10 @@ where
 #[inline]
 fn mul_skipping_zero<T>(a: &T, b: &T) -> T
 where
-    T: ZeroConst + Copy + From<f64>,
+    T: RefArith + Copy + From<f64>,
     for<'x> &'x T: std::ops::Mul<&'x T, Output = T>,
 {
-    if a.zero_const() || b.zero_const() {
+    if a.is_zero_const() || b.is_zero_const() {
         T::from(0.0)
     } else {
         a * b
@@ -295,7 +284,7 @@ ref_arith_sparse!(
     }
     #[inline(always)]
     fn acc_mul(acc: &mut Self, a: &Self, b: &Self, s: f64) {
-        if a.zero_const() || b.zero_const() {
+        if a.is_zero_const() || b.is_zero_const() {
             return;
         }
         let p = if s == 1.0 { a * b } else { a * b * s };
@@ -303,7 +292,7 @@ ref_arith_sparse!(
     }
     #[inline(always)]
     fn acc_scaled(acc: &mut Self, a: &Self, c: f64) {
-        if a.zero_const() {
+        if a.is_zero_const() {
             return;
         }
         let t = if c == 1.0 { *a } else { *a * c };
@@ -405,7 +394,7 @@ impl<const M: usize, const N: usize> HdSum<M, N> {
     /// `self += s · x · y` (`s` = ±1).
     #[inline(always)]
     fn add_product(&mut self, x: &HyperDualSVec64<M, N>, y: &HyperDualSVec64<M, N>, s: f64) {
-        if x.zero_const() || y.zero_const() {
+        if x.is_zero_const() || y.is_zero_const() {
             return;
         }
         let none1 = Derivative::none();
@@ -452,7 +441,7 @@ impl<const M: usize, const N: usize> HdSum<M, N> {
     /// `self += c · x`.
     #[inline(always)]
     fn add_scaled(&mut self, x: &HyperDualSVec64<M, N>, c: f64) {
-        if x.zero_const() {
+        if x.is_zero_const() {
             return;
         }
         self.re += c * x.re;
@@ -577,7 +566,7 @@ mod tests {
             var(-0.7, 1, 0),
         ];
         for a in &cases {
-            assert_eq!(a.zero_const(), std::ptr::eq(a, &cases[0]));
+            assert_eq!(a.is_zero_const(), std::ptr::eq(a, &cases[0]));
             for b in &cases {
                 assert_eq!(dense(&a.mul_r(b)), dense(&(a * b)));
                 assert_eq!(dense(&a.add_r(b)), dense(&(a + b)));
@@ -610,7 +599,7 @@ mod tests {
                             x.eps1eps2 == Derivative::none(),
                         ]
                     };
-                    if !a.zero_const() && !b.zero_const() {
+                    if !a.is_zero_const() && !b.is_zero_const() {
                         assert_eq!(parts(&a.mul_r(b)), parts(&(a * b)));
                     }
                 }

@@ -1,8 +1,9 @@
 //! Forward kinematics: body poses, twists, point positions, velocities and Jacobians.
 //!
 //! Body `i` with parent `λ` has pose `X_λi = P · J(q) · C⁻¹` (parent offset, joint, inverse child
-//! offset). Body twists recurse as `vᵢ = X_λi⁻¹ v_λ + Sᵢ q̇ᵢ` (body frames). A body-fixed point
-//! `p` has ground position `Rᵢp + oᵢ` and velocity `Rᵢ(v_o + ω × p)`.
+//! offset); for a revolute joint it is a constant combination of `sin θ` and `cos θ − 1`
+//! ([`RevoluteFrames`]). Body twists recurse as `vᵢ = X_λi⁻¹ v_λ + Sᵢ q̇ᵢ` (body frames). A
+//! body-fixed point `p` has ground position `Rᵢp + oᵢ` and velocity `Rᵢ(v_o + ω × p)`.
 
 use super::data::SkeletonData;
 use super::spatial::{ang, compose_into, crossf, lin, mat3_vec, sandwich_into};
